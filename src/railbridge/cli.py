@@ -1,0 +1,216 @@
+"""Command-line interface: ``railbridge run | sweep | plot | info | trains | example``.
+
+The CLI only parses arguments, calls the public functions and prints; all mechanics live in
+the library.  Exit codes: 0 success, 1 failure of the computation, 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+import time
+from importlib import resources
+from pathlib import Path
+
+from . import __version__, library
+from .errors import CaseError, RailbridgeError
+from .io.case_file import load_case, parse_speeds
+from .io.sweep_files import SweepWriter, model_summary
+from .solve import prepare
+from .sweep import sweep
+
+log = logging.getLogger("railbridge")
+
+EXIT_OK, EXIT_FAILURE, EXIT_BAD_INPUT = 0, 1, 2
+
+
+def _examples() -> dict[str, resources.abc.Traversable]:
+    root = resources.files("railbridge") / "examples"
+    return {p.name[: -len(".toml")]: p for p in root.iterdir() if p.name.endswith(".toml")}
+
+
+def _progress(total: int, desc: str):
+    from tqdm import tqdm
+
+    # a bar only on a terminal: quiet in pipes, logs and CI
+    return tqdm(total=total, desc=desc, unit="speed", disable=not sys.stderr.isatty(), leave=False)
+
+
+def _run_sweep(case_path: str, out: str, speeds, plots: bool) -> int:
+    case = load_case(case_path)
+    if speeds is not None:
+        case = case.with_speeds(speeds)
+    t0 = time.perf_counter()
+    prepared = prepare(case)
+    s = prepared.structure
+    print(
+        f"{case.title}: {s.mesh.x.size - 1} elements, {s.n_dof} DOFs (half-bandwidth {s.bandwidth}), "
+        f"f1 = {s.frequencies[0]:.3f} Hz, cut-off {s.cutoff_hz:.1f} Hz, {prepared.integrator.name}, "
+        f"dt = {case.analysis.dt:g} s, {len(case.analysis.speeds_kmh)} speed(s)"
+    )
+    writer = SweepWriter(out, prepared, case_file=case_path)
+    bar = _progress(len(case.analysis.speeds_kmh), "speeds")
+
+    def on_result(r):
+        writer.add(r)
+        bar.update(1)
+
+    try:
+        result = sweep(case, prepared=prepared, keep_histories=False, on_result=on_result)
+    except KeyboardInterrupt:
+        bar.close()
+        print(f"interrupted: {len(writer.runs)} finished speed(s) kept in {out}", file=sys.stderr)
+        return 130
+    bar.close()
+    governing = writer.finish(result.compute_seconds, time.perf_counter() - t0)
+    for p, g in governing.items():
+        print(
+            f"  {p}: max deflection {1e3 * g['max_displacement_m']:.2f} mm at {g['speed_max_displacement_kmh']:g} km/h, "
+            f"max acceleration {g['max_acceleration_ms2']:.3f} m/s² at {g['speed_max_acceleration_kmh']:g} km/h"
+        )
+    if plots:
+        from .plot.files import write_figures
+
+        write_figures(out)
+    print(f"results in {out} (integration {result.compute_seconds:.2f} s)")
+    return EXIT_OK
+
+
+def cmd_run(args) -> int:
+    return _run_sweep(args.case, args.out, (args.speed_kmh,), not args.no_plots)
+
+
+def cmd_sweep(args) -> int:
+    speeds = None
+    if args.speeds_kmh is not None:
+        speeds = parse_speeds(args.speeds_kmh, lambda key, msg: CaseError(msg, key="--speeds-kmh"))
+    return _run_sweep(args.case, args.out, speeds, not args.no_plots)
+
+
+def cmd_plot(args) -> int:
+    from .plot.files import write_figures
+
+    out = Path(args.dir)
+    for name in ("summary.json", "envelope.csv", "histories.nc"):
+        if not (out / name).is_file():
+            raise CaseError(f"{out} holds no complete results ({name} missing); run `railbridge sweep` first")
+    for p in write_figures(out):
+        print(p)
+    return EXIT_OK
+
+
+def cmd_info(args) -> int:
+    case = load_case(args.case)
+    info = model_summary(prepare(case))
+    m = info["model"]
+    print(info["title"])
+    print(f"  spans {info['bridge']['spans_m']} m, EI = {info['bridge']['EI_Nm2']:.4g} N m², m = {info['bridge']['mass_kg_per_m']:g} kg/m")
+    print(f"  mesh: {m['elements']} elements (h = {m['element_length_m']:.3f} m), {m['n_dof']} DOFs, half-bandwidth {m['half_bandwidth']}")
+    print("  frequencies [Hz]: " + ", ".join(f"{f:.3f}" for f in m["frequencies_hz"]))
+    print(f"  damping: {m['damping']}; ratio at f1 {100 * m['damping_ratio_f1']:.3f} %")
+    print(f"  acceleration cut-off (EN 1990 A2): {m['cutoff_hz']:.1f} Hz")
+    for r in info["lm71"]:
+        L = max(info["bridge"]["spans_m"])
+        print(f"  LM71 (alpha = 1) deflection at {r['point']}: {1e3 * r['deflection_m']:.2f} mm (L/{L / r['deflection_m']:.0f} of the longest span)")
+    t = info["train"]
+    print(f"  train {t['name']}: {t['n_axles']} axles, {t['length_m']:.2f} m, {t['total_load_kN']:.0f} kN")
+    for r in info["resonance_speeds_kmh"]:
+        print(f"  resonance v_{r['order']} = f1 D / {r['order']} = {r['speed_kmh']:.1f} km/h (D = {t['characteristic_length_m']} m)")
+    a = info["analysis"]
+    crit = "unconditionally stable" if a["critical_dt_s"] is None else f"critical dt {a['critical_dt_s']:.3g} s"
+    print(f"  {a['integrator']} {a['integrator_parameters']}, dt = {a['dt_s']:g} s ({crit})")
+    return EXIT_OK
+
+
+def cmd_trains(args) -> int:
+    if args.name is None:
+        print(f"{'name':<10} {'axles':>5} {'length [m]':>11} {'total [kN]':>11}")
+        for name in library.train_names():
+            d = library.describe(library.get_train(name))
+            print(f"{d['name']:<10} {d['n_axles']:>5} {d['length_m']:>11.3f} {d['total_load_kn']:>11.0f}")
+        return EXIT_OK
+    train = library.load_train_file(args.name) if Path(args.name).suffix == ".toml" else library.get_train(args.name)
+    d = library.describe(train)
+    print(f"{d['name']}: {d['n_axles']} axles, {d['length_m']:.3f} m first to last axle, total {d['total_load_kn']:.0f} kN")
+    if d.get("source"):
+        print(f"source: {d['source']}")
+    if d.get("description"):
+        print(d["description"])
+    print(f"{'axle':>4} {'x [m]':>10} {'load [kN]':>10}")
+    for a in d["axles"]:
+        print(f"{a['axle']:>4} {a['x_m']:>10.3f} {a['load_kn']:>10.1f}")
+    return EXIT_OK
+
+
+def cmd_example(args) -> int:
+    ex = _examples()
+    if args.name is None:
+        for name in sorted(ex):
+            print(name)
+        return EXIT_OK
+    if args.name not in ex:
+        raise CaseError(f"unknown example {args.name!r}; available: {', '.join(sorted(ex))}")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    target = out / f"{args.name}.toml"
+    target.write_text(ex[args.name].read_text(encoding="utf-8"), encoding="utf-8")
+    print(target)
+    return EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="railbridge", description="Dynamic analysis of railway bridges under high-speed trains.")
+    p.add_argument("--version", action="version", version=f"railbridge {__version__}")
+    p.add_argument("-v", "--verbose", action="store_true", help="log the model set-up and timings")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    r = sub.add_parser("run", help="one passage at one speed")
+    r.add_argument("case", help="case file (TOML)")
+    r.add_argument("--speed-kmh", type=float, required=True, help="train speed [km/h]")
+    r.add_argument("--out", required=True, help="output folder")
+    r.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    r.set_defaults(func=cmd_run)
+
+    s = sub.add_parser("sweep", help="passages over a range of speeds, with envelopes")
+    s.add_argument("case", help="case file (TOML)")
+    s.add_argument("--out", required=True, help="output folder")
+    s.add_argument("--speeds-kmh", help="override the case's speeds: START:STOP:STEP (inclusive) or one speed")
+    s.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    s.set_defaults(func=cmd_sweep)
+
+    pl = sub.add_parser("plot", help="(re)draw the figures of an output folder")
+    pl.add_argument("dir", help="output folder of run/sweep")
+    pl.set_defaults(func=cmd_plot)
+
+    i = sub.add_parser("info", help="model summary: mesh, frequencies, damping, LM71 deflection")
+    i.add_argument("case", help="case file (TOML)")
+    i.set_defaults(func=cmd_info)
+
+    t = sub.add_parser("trains", help="list the train library, or show one train")
+    t.add_argument("name", nargs="?", help="library name (e.g. ICE2) or a train file (.toml)")
+    t.set_defaults(func=cmd_trains)
+
+    e = sub.add_parser("example", help="write a bundled case file")
+    e.add_argument("name", nargs="?", help="example name (omit to list them)")
+    e.add_argument("--out", default=".", help="folder to write into (default: current)")
+    e.set_defaults(func=cmd_example)
+    return p
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    try:
+        return args.func(args)
+    except RailbridgeError as exc:
+        print(f"railbridge: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except FloatingPointError as exc:
+        print(f"railbridge: computation failed: {exc}", file=sys.stderr)
+        return EXIT_FAILURE
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

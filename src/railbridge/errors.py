@@ -1,0 +1,48 @@
+"""Exceptions raised by railbridge.
+
+Every error a user can cause derives from :class:`RailbridgeError`, so the command-line
+interface can turn it into a one-paragraph message and a non-zero exit code instead of a
+traceback.
+"""
+
+from __future__ import annotations
+
+__all__ = ["RailbridgeError", "CaseError", "UnstableStepError", "NotImplementedFeatureError"]
+
+
+class RailbridgeError(Exception):
+    """Base class of all errors railbridge raises on purpose."""
+
+
+class CaseError(RailbridgeError, ValueError):
+    """Bad input: a case, train or study description that cannot be accepted.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong and what was expected.
+    key : str, optional
+        Dotted key path inside the file, e.g. ``"bridge.damping.alpha"``.
+    source : str, optional
+        File the value came from.
+    """
+
+    def __init__(self, message: str, *, key: str | None = None, source: str | None = None):
+        self.key = key
+        self.source = source
+        self.detail = message
+        where = []
+        if source:
+            where.append(str(source))
+        if key:
+            where.append(f"key '{key}'")
+        prefix = (", ".join(where) + ": ") if where else ""
+        super().__init__(prefix + message)
+
+
+class NotImplementedFeatureError(CaseError):
+    """A valid option of the case-file format that this version does not implement yet."""
+
+
+class UnstableStepError(RailbridgeError, ValueError):
+    """A time step above the stability limit of a conditionally stable integrator."""

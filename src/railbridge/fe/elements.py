@@ -1,0 +1,56 @@
+"""Element matrices (local, vectorised over elements).
+
+Beam DOF order per element: ``(w_i, theta_i, w_j, theta_j)`` with ``theta = dw/dx`` and ``w``
+positive downward (the sign does not enter the symmetric matrices).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["beam_stiffness", "beam_consistent_mass"]
+
+
+def beam_stiffness(EI: float, h: np.ndarray) -> np.ndarray:
+    """Euler-Bernoulli bending stiffness matrices.
+
+    Parameters
+    ----------
+    EI : float
+        Flexural stiffness [N m^2].
+    h : float64 (n_el,)
+        Element lengths [m].
+
+    Returns
+    -------
+    float64 (n_el, 4, 4)
+    """
+    h = np.asarray(h, dtype=float)[:, None, None]
+    k = np.array(
+        [[12.0, 6.0, -12.0, 6.0], [6.0, 4.0, -6.0, 2.0], [-12.0, -6.0, 12.0, -6.0], [6.0, 2.0, -6.0, 4.0]]
+    )
+    # powers of h that make every entry dimensionally consistent: rows/cols of rotations carry h
+    p = np.array([[3, 2, 3, 2], [2, 1, 2, 1], [3, 2, 3, 2], [2, 1, 2, 1]])
+    return EI * k / h**p
+
+
+def beam_consistent_mass(m: float, h: np.ndarray) -> np.ndarray:
+    """Consistent (cubic Hermite) mass matrices.
+
+    Parameters
+    ----------
+    m : float
+        Mass per unit length [kg/m].
+    h : float64 (n_el,)
+        Element lengths [m].
+
+    Returns
+    -------
+    float64 (n_el, 4, 4)
+    """
+    h = np.asarray(h, dtype=float)[:, None, None]
+    c = np.array(
+        [[156.0, 22.0, 54.0, -13.0], [22.0, 4.0, 13.0, -3.0], [54.0, 13.0, 156.0, -22.0], [-13.0, -3.0, -22.0, 4.0]]
+    )
+    p = np.array([[0, 1, 0, 1], [1, 2, 1, 2], [0, 1, 0, 1], [1, 2, 1, 2]])
+    return m * h / 420.0 * c * h**p

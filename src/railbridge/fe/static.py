@@ -1,0 +1,92 @@
+"""Static analysis: point loads, influence lines and Load Model 71 placed most unfavourably."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..integrate.banded import cholesky_solve_inplace, factor
+from ..model.train import LoadModel71
+from .shape import add_moving_forces, observation_matrix
+from .structure import Structure
+
+__all__ = ["static_displacement", "influence_line", "LM71Result", "lm71_deflection"]
+
+#: Sampling step of influence lines [m]; fine against the 1.6 m LM71 spacing.
+_GRID = 0.02
+
+
+def static_displacement(structure: Structure, positions, loads) -> np.ndarray:
+    """Solve ``K u = F`` for point loads [N] at ``positions`` [m] on the running surface.
+
+    Returns
+    -------
+    float64 (n_dof,)
+    """
+    f = np.zeros(structure.n_dof)
+    add_moving_forces(
+        0.0, structure.running_x, structure.running_dofs,
+        np.asarray(positions, dtype=float), np.asarray(loads, dtype=float), 0.0, f,
+    )
+    cholesky_solve_inplace(factor(structure.system.stiffness), f)
+    return f
+
+
+def influence_line(structure: Structure, x: float, s: np.ndarray) -> np.ndarray:
+    """Deflection at ``x`` [m] per unit downward load [N] at each position ``s`` [m].
+
+    By Maxwell's reciprocity this is the deflection line under a unit load at ``x``, so a
+    single solve gives the whole line.
+    """
+    u = static_displacement(structure, [x], [1.0])
+    idx, w = observation_matrix(structure.running_x, structure.running_dofs, s)
+    return np.sum(w * u[idx], axis=1)
+
+
+@dataclass(frozen=True)
+class LM71Result:
+    """Most unfavourable LM71 deflection at a point.
+
+    Attributes
+    ----------
+    x : float
+        Point [m].
+    deflection : float
+        Downward deflection [m] (alpha included, no dynamic factor).
+    first_point_load : float
+        Position of the first of the four point loads [m] in the governing placement.
+    """
+
+    x: float
+    deflection: float
+    first_point_load: float
+
+
+def lm71_deflection(structure: Structure, x: float, lm71: LoadModel71 | None = None) -> LM71Result:
+    """Largest downward deflection at ``x`` under LM71 placed anywhere on the bridge.
+
+    The distributed load acts wherever it increases the deflection (positive influence),
+    except over the 6.4 m zone of the point loads; the point-load group is moved along the
+    bridge on a 0.02 m grid.
+    """
+    lm71 = lm71 or LoadModel71()
+    length = float(structure.mesh.x[-1])
+    s = np.linspace(0.0, length, int(np.ceil(length / _GRID)) + 1)
+    eta = influence_line(structure, x, s)
+    eta_pos = np.clip(eta, 0.0, None)
+    # cumulative integral of the positive influence, for the distributed load outside the zone
+    cum = np.concatenate([[0.0], np.cumsum(0.5 * (eta_pos[1:] + eta_pos[:-1]) * np.diff(s))])
+    offs = np.asarray(lm71.point_offsets)
+    half_gap = (lm71.zone_length - (offs[-1] - offs[0])) / 2
+    starts = np.arange(-offs[-1], length + _GRID, _GRID)
+    pts = starts[:, None] + offs[None, :]
+    inside = (pts >= 0.0) & (pts <= length)
+    eta_pts = np.where(inside, np.interp(pts, s, eta), 0.0)
+    point_part = eta_pts @ np.asarray(lm71.point_loads)
+    z0 = np.clip(starts - half_gap, 0.0, length)
+    z1 = np.clip(starts + offs[-1] + half_gap, 0.0, length)
+    q_part = lm71.distributed_load * (cum[-1] - (np.interp(z1, s, cum) - np.interp(z0, s, cum)))
+    total = point_part + q_part
+    k = int(np.argmax(total))
+    return LM71Result(x=float(x), deflection=float(total[k]), first_point_load=float(starts[k]))

@@ -1,0 +1,140 @@
+"""Bathe's composite scheme (Bathe & Baig 2005; Bathe 2007), ADINA's "composite" method.
+
+Each step of ``dt`` has two sub-steps:
+
+1. the trapezoidal rule over ``h = gamma dt`` with equilibrium (and the load) at
+   ``t0 + h``, in acceleration form:
+   ``(M + h/2 C + h^2/4 K) a_g = F_g - C (v0 + h/2 a0) - K (x0 + h v0 + h^2/4 a0)``;
+2. the three-point backward Euler formula through ``t0``, ``t0 + h``, ``t1``:
+   ``v1 = c1 x0 + c2 x_g + c3 x1``, ``a1 = c1 v0 + c2 v_g + c3 v1`` with
+   ``c1 = (1 - gamma)/(gamma dt)``, ``c2 = -1/(gamma (1 - gamma) dt)``,
+   ``c3 = (2 - gamma)/((1 - gamma) dt)``, and equilibrium at ``t1``.
+
+Because ``c1 + c2 + c3 = 0`` the second sub-step is solved for the increment
+``d = x1 - x0`` (``v1 = c2 (x_g - x0) + c3 d``), which keeps the right-hand side free of
+the large cancelling terms ``c3^2 M x0``::
+
+    (c3^2 M + c3 C + K) d = F1 - K x0 - c2 C dx_g - M (c2 dv_g + c3 c2 dx_g - c3 v0)
+
+Two effective matrices, both factored once.  Second order, unconditionally stable,
+``rho_inf = 0`` for ``gamma = 1/2``: strong damping of the unresolved modes with little
+damping of the resolved ones.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numba as nb
+import numpy as np
+
+from ..errors import CaseError
+from ..fe.shape import add_moving_forces
+from ._common import effective_factor, observe, prepare
+from .banded import band_matvec_add, cholesky_solve_inplace
+from .base import History, Integrator, LinearSystem, MovingForces, Observation, State
+
+__all__ = ["Bathe"]
+
+
+@nb.njit(cache=True)
+def _bathe_kernel(
+    mb, cb, kb, chol1, chol2, gamma, dt, n_steps,
+    line_x, line_dofs, pos0, values, speed,
+    u, v, a, obs_idx, obs_w, disp, acc,
+):  # fmt: skip
+    """All steps of the composite scheme; ``u, v, a`` are overwritten in place."""
+    n = u.size
+    f = np.zeros(n)
+    w1 = np.empty(n)
+    w2 = np.empty(n)
+    dx = np.empty(n)
+    dv = np.empty(n)
+    rhs = np.empty(n)
+    observe(obs_idx, obs_w, u, disp, 0)
+    observe(obs_idx, obs_w, a, acc, 0)
+    h = gamma * dt
+    c2 = -1.0 / (gamma * (1.0 - gamma) * dt)
+    c3 = (2.0 - gamma) / ((1.0 - gamma) * dt)
+    for step in range(n_steps):
+        t0 = step * dt
+        # sub-step 1: trapezoidal rule to t0 + h
+        for i in range(n):
+            f[i] = 0.0
+        add_moving_forces(t0 + h, line_x, line_dofs, pos0, values, speed, f)
+        for i in range(n):
+            rhs[i] = f[i]
+            w1[i] = v[i] + 0.5 * h * a[i]
+            w2[i] = u[i] + h * v[i] + 0.25 * h * h * a[i]
+        band_matvec_add(cb, w1, -1.0, rhs)
+        band_matvec_add(kb, w2, -1.0, rhs)
+        cholesky_solve_inplace(chol1, rhs)
+        for i in range(n):
+            dv[i] = 0.5 * h * (a[i] + rhs[i])
+            dx[i] = h * v[i] + 0.25 * h * h * (a[i] + rhs[i])
+        # sub-step 2: three-point backward Euler to t1, unknown d = x1 - x0
+        for i in range(n):
+            f[i] = 0.0
+        add_moving_forces((step + 1) * dt, line_x, line_dofs, pos0, values, speed, f)
+        for i in range(n):
+            rhs[i] = f[i]
+            w1[i] = c2 * dx[i]
+            w2[i] = c2 * dv[i] + c3 * c2 * dx[i] - c3 * v[i]
+        band_matvec_add(kb, u, -1.0, rhs)
+        band_matvec_add(cb, w1, -1.0, rhs)
+        band_matvec_add(mb, w2, -1.0, rhs)
+        cholesky_solve_inplace(chol2, rhs)
+        for i in range(n):
+            v1 = c2 * dx[i] + c3 * rhs[i]
+            a[i] = c2 * dv[i] + c3 * (v1 - v[i])
+            u[i] = u[i] + rhs[i]
+            v[i] = v1
+        observe(obs_idx, obs_w, u, disp, step + 1)
+        observe(obs_idx, obs_w, a, acc, step + 1)
+
+
+@dataclass(frozen=True)
+class Bathe(Integrator):
+    """Bathe's composite (trapezoidal + three-point backward Euler) scheme.
+
+    Parameters
+    ----------
+    gamma : float
+        Fraction of the step taken by the trapezoidal sub-step, in ``(0, 1)``; 1/2 is the
+        standard choice (and the one with ``rho_inf = 0``).
+    """
+
+    name: ClassVar[str] = "bathe"
+    gamma: float = 0.5
+
+    def __post_init__(self):
+        object.__setattr__(self, "gamma", float(self.gamma))
+        if not (0.0 < self.gamma < 1.0):
+            raise CaseError(
+                f"Bathe gamma must lie strictly between 0 and 1, got {self.gamma}",
+                key="analysis.gamma",
+            )
+
+    def integrate(
+        self,
+        system: LinearSystem,
+        forces: MovingForces,
+        state0: State,
+        dt: float,
+        n_steps: int,
+        observation: Observation,
+    ) -> History:
+        """Integrate ``M a + C v + K u = F(t)`` from ``state0`` (see :class:`.Integrator`)."""
+        run = prepare(system, forces, state0, dt, n_steps, observation)
+        g, dt = self.gamma, run.dt
+        h = g * dt
+        c3 = (2.0 - g) / ((1.0 - g) * dt)
+        chol1 = effective_factor(system, 1.0, 0.5 * h, 0.25 * h * h, self.name)
+        chol2 = effective_factor(system, c3 * c3, c3, 1.0, self.name)
+        _bathe_kernel(
+            system.mass, system.damping, system.stiffness, chol1, chol2,
+            g, dt, run.n_steps, *run.forces_args(),
+            run.u, run.v, run.a, run.obs_idx, run.obs_w, run.displacement, run.acceleration,
+        )  # fmt: skip
+        return run.history(self.name)

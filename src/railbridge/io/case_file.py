@@ -1,0 +1,251 @@
+"""Case files (TOML) in: parsing and validation into :class:`~railbridge.model.case.Case`.
+
+Every key is documented in the README.  Errors name the file, the key path and what was
+expected; unknown keys are refused with the list of allowed ones.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from .. import library
+from ..errors import CaseError, NotImplementedFeatureError
+from ..model.analysis import Analysis, OutputPoint, speed_range
+from ..model.bridge import Bridge, RatioDamping, RayleighDamping
+from ..model.case import TRACK_MODELS, TRAIN_MODELS, Case
+from ..model.eurocode import BRIDGE_TYPES, code_damping_ratio
+from ..tables import Table
+
+__all__ = ["load_case", "parse_case", "read_toml", "parse_speeds"]
+
+#: Integrator parameters accepted in [analysis]; which scheme owns which is checked by
+#: :func:`railbridge.integrate.make_integrator`.
+INTEGRATOR_PARAMETER_KEYS = ("beta", "gamma", "theta", "alpha", "rho_inf")
+INTEGRATOR_NAMES = ("newmark", "wilson-theta", "hht-alpha", "bathe", "central-difference", "generalized-alpha")
+
+
+def read_toml(path: str | Path) -> dict[str, Any]:
+    """Parse a TOML file, turning I/O and syntax problems into :class:`CaseError`."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise CaseError("file not found", source=str(path)) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise CaseError(f"cannot read the file ({exc})", source=str(path)) from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseError(f"not valid TOML: {exc}", source=str(path)) from None
+
+
+def load_case(path: str | Path) -> Case:
+    """Read and validate a case file.
+
+    Relative train-file paths are resolved against the case file's folder.
+    """
+    path = Path(path)
+    return parse_case(read_toml(path), source=str(path), base_dir=path.parent)
+
+
+def parse_speeds(value: Any, error, key: str = "speeds_kmh") -> tuple[float, ...]:
+    """Speeds [km/h] from ``{start, stop, step}``, a list, or a ``"start:stop:step"`` string."""
+    if isinstance(value, str):
+        parts = value.split(":")
+        try:
+            nums = [float(p) for p in parts]
+        except ValueError:
+            nums = []
+        if len(nums) == 1:
+            return (nums[0],) if nums[0] > 0 else _bad_speed(error, key, value)
+        if len(nums) != 3:
+            raise error(key, f"expected 'start:stop:step' in km/h, got {value!r}")
+        value = {"start": nums[0], "stop": nums[1], "step": nums[2]}
+    if isinstance(value, dict):
+        t = Table(value, key)
+        start = t.number("start", unit="km/h", positive=True) if "start" in value else _missing(error, key, "start")
+        stop = t.number("stop", unit="km/h", positive=True) if "stop" in value else _missing(error, key, "stop")
+        step = t.number("step", unit="km/h", positive=True) if "step" in value else _missing(error, key, "step")
+        unknown = set(value) - {"start", "stop", "step"}
+        if unknown:
+            raise error(f"{key}.{sorted(unknown)[0]}", "unknown key; allowed keys here: start, step, stop")
+        if stop < start:
+            raise error(key, f"stop ({stop:g} km/h) is below start ({start:g} km/h): speeds must increase")
+        return speed_range(start, stop, step)
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        value = [value]
+    if isinstance(value, list) and value:
+        out = []
+        for i, v in enumerate(value):
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not v > 0:
+                raise error(f"{key}[{i}]", f"expected a positive speed in km/h, got {v!r}")
+            out.append(float(v))
+        for i in range(1, len(out)):
+            if out[i] <= out[i - 1]:
+                raise error(key, f"speeds must be strictly increasing; {out[i]:g} follows {out[i - 1]:g} km/h")
+        return tuple(out)
+    raise error(key, f"expected {{start, stop, step}} in km/h, a list of speeds, or 'start:stop:step', got {value!r}")
+
+
+def _missing(error, key, sub):
+    raise error(f"{key}.{sub}", "this key is required")
+
+
+def _bad_speed(error, key, value):
+    raise error(key, f"expected a positive speed in km/h, got {value!r}")
+
+
+def _parse_damping(b: Table, spans: tuple[float, ...], bridge_type: str | None):
+    d = b.sub("damping")
+    if d is None:
+        if bridge_type is None:
+            raise b.error(
+                "damping",
+                "give [bridge.damping] (alpha and beta, or ratio) or bridge.bridge_type for the EN 1991-2 "
+                "Table 6.6 default",
+            )
+        L = max(spans)
+        return RatioDamping(
+            code_damping_ratio(bridge_type, L),
+            None,
+            source=f"EN 1991-2 Table 6.6, {bridge_type}, L = {L:g} m",
+        )
+    if d.has("ratio"):
+        if d.has("alpha") or d.has("beta"):
+            raise d.error("ratio", "give either ratio (with optional frequencies) or alpha and beta, not both")
+        ratio = d.number("ratio", minimum=0.0, maximum=0.999)
+        freqs = d.numbers("frequencies", None, unit="Hz", positive=True)
+        if freqs is not None and (len(freqs) != 2 or freqs[0] == freqs[1]):
+            raise d.error("frequencies", f"expected two different frequencies [f_a, f_b] in Hz, got {list(freqs)}")
+        d.finish()
+        return RatioDamping(ratio, freqs, source="case file")
+    if d.has("alpha") or d.has("beta"):
+        alpha = d.number("alpha", unit="1/s", minimum=0.0)
+        beta = d.number("beta", unit="s", minimum=0.0)
+        d.finish()
+        return RayleighDamping(alpha, beta)
+    d.finish()
+    raise d.error(None, "expected alpha and beta (Rayleigh), or ratio (with optional frequencies)")
+
+
+def _parse_bridge(top: Table) -> Bridge:
+    b = top.sub("bridge", required=True)
+    spans = b.numbers("spans", unit="m", positive=True)
+    E = b.number("E", unit="Pa", positive=True)
+    I = b.number("I", unit="m^4", positive=True)
+    mass = b.number("mass", unit="kg/m", positive=True)
+    bridge_type = b.string("bridge_type", None, choices=BRIDGE_TYPES)
+    element_length = b.number("element_length", None, unit="m", positive=True)
+    sup_raw = b.raw("support_stiffness", None)
+    support: tuple = ()
+    if sup_raw is not None:
+        items = sup_raw if isinstance(sup_raw, list) else [sup_raw] * (len(spans) + 1)
+        if len(items) != len(spans) + 1:
+            raise b.error("support_stiffness", f"expected {len(spans) + 1} values (one per support), got {len(items)}")
+        vals = []
+        for i, v in enumerate(items):
+            key = f"support_stiffness[{i}]" if isinstance(sup_raw, list) else "support_stiffness"
+            if v == "rigid":
+                vals.append(None)
+            elif isinstance(v, (int, float)) and not isinstance(v, bool) and v > 0:
+                vals.append(float(v))
+            else:
+                raise b.error(key, f"expected \"rigid\" or a stiffness > 0 in N/m, got {v!r}")
+        support = tuple(vals)
+    damping = _parse_damping(b, spans, bridge_type)
+    b.finish()
+    try:
+        return Bridge(spans, E, I, mass, damping, support, element_length, bridge_type)
+    except ValueError as exc:
+        raise b.error(None, str(exc)) from None
+
+
+def _parse_train(top: Table, base_dir: Path):
+    t = top.sub("train", required=True)
+    model = t.string("model", "moving-loads", choices=tuple(TRAIN_MODELS))
+    if not TRAIN_MODELS[model]:
+        raise NotImplementedFeatureError(
+            f"train model {model!r} is not implemented in this version; use \"moving-loads\"",
+            key="train.model", source=t.source,
+        )
+    has_name, has_file = t.has("name"), t.has("file")
+    if has_name == has_file:
+        raise t.error(None, "give exactly one of name (a library train, see `railbridge trains`) or file")
+    if has_name:
+        name = t.string("name")
+        try:
+            train = library.get_train(name)
+        except CaseError as exc:
+            raise CaseError(exc.detail, key="train.name", source=t.source) from None
+    else:
+        rel = t.string("file")
+        path = Path(rel) if Path(rel).is_absolute() else base_dir / rel
+        train = library.load_train_file(path)
+    t.finish()
+    return train, model
+
+
+def _parse_track(top: Table) -> str:
+    t = top.sub("track")
+    if t is None:
+        return "none"
+    model = t.string("model", "none", choices=tuple(TRACK_MODELS))
+    t.finish()
+    if not TRACK_MODELS[model]:
+        raise NotImplementedFeatureError(
+            f"track model {model!r} is not implemented in this version; use \"none\"",
+            key="track.model", source=t.source,
+        )
+    return model
+
+
+def _parse_analysis(top: Table) -> Analysis:
+    a = top.sub("analysis", required=True)
+    integrator = a.string("integrator", "newmark", choices=INTEGRATOR_NAMES)
+    params = {}
+    for k in INTEGRATOR_PARAMETER_KEYS:
+        if a.has(k):
+            params[k] = a.number(k)
+    dt = a.number("dt", unit="s", positive=True)
+    speeds = parse_speeds(a.raw("speeds_kmh", required=True), a.error)
+    free = a.number("free_vibration", 1.0, unit="s", minimum=0.0)
+    cutoff = a.number("cutoff_frequency", None, unit="Hz", positive=True)
+    a.finish()
+    # validate the parameters against the chosen scheme now, so the error names the file
+    from ..integrate import make_integrator
+
+    try:
+        make_integrator(integrator, params)
+    except CaseError as exc:
+        raise CaseError(exc.detail, key=exc.key, source=a.source) from None
+    return Analysis(integrator, params, dt, speeds, free, cutoff)
+
+
+def _parse_outputs(top: Table, bridge: Bridge) -> tuple[OutputPoint, ...]:
+    outs = []
+    for o in top.tables("output"):
+        name = o.string("name")
+        x = o.number("x", unit="m", minimum=0.0, maximum=bridge.length)
+        layer = o.string("layer", "deck", choices=("deck",))
+        o.finish()
+        outs.append(OutputPoint(name, x, layer))
+    names = [p.name for p in outs]
+    for i, n in enumerate(names):
+        if n in names[:i]:
+            raise top.error(f"output[{i}].name", f"duplicate output name {n!r}")
+    return tuple(outs) or Case.midspan_outputs(bridge)
+
+
+def parse_case(data: dict[str, Any], *, source: str | None = None, base_dir: str | Path = ".") -> Case:
+    """Validate a parsed case dictionary (the TOML structure) into a :class:`Case`."""
+    top = Table(data, "", source)
+    title = top.string("title", "untitled case")
+    bridge = _parse_bridge(top)
+    train, train_model = _parse_train(top, Path(base_dir))
+    track_model = _parse_track(top)
+    analysis = _parse_analysis(top)
+    outputs = _parse_outputs(top, bridge)
+    top.finish()
+    return Case(title, bridge, train, analysis, outputs, train_model, track_model)

@@ -1,0 +1,158 @@
+"""Results out (and back in): envelope CSV, histories netCDF, summary JSON.
+
+Every file is written atomically: to a temporary file in the same folder, then renamed
+over the target, so a reader never sees a half-written file and an interrupted sweep leaves
+the previous complete version (or nothing) behind.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import io
+import json
+import os
+import tempfile
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from ..post.envelopes import ENVELOPE_COLUMNS, Envelope, envelope_of
+
+__all__ = [
+    "atomic_path",
+    "write_text_atomic",
+    "write_envelope_csv",
+    "read_envelope_csv",
+    "histories_dataset",
+    "write_histories",
+    "read_histories",
+    "write_json",
+    "read_json",
+]
+
+
+@contextlib.contextmanager
+def atomic_path(target: str | Path):
+    """Yield a temporary path next to ``target``; rename it over ``target`` on success."""
+    target = Path(target)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".part", dir=target.parent)
+    os.close(fd)
+    # mkstemp creates the file 0600; give it the permissions a plain open() would
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)
+    try:
+        yield Path(tmp)
+        os.replace(tmp, target)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+
+
+def write_text_atomic(target: str | Path, text: str) -> Path:
+    with atomic_path(target) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    return Path(target)
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, str):
+        return v
+    return repr(float(v)) if not float(v).is_integer() or abs(v) >= 1e15 else f"{float(v):.1f}"
+
+
+def write_envelope_csv(target: str | Path, envelope: Envelope) -> Path:
+    """``envelope.csv``: one row per speed and output point, columns :data:`ENVELOPE_COLUMNS`."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(ENVELOPE_COLUMNS)
+    for row in envelope.rows():
+        w.writerow([_fmt(row[k]) for k in ENVELOPE_COLUMNS])
+    return write_text_atomic(target, buf.getvalue())
+
+
+def read_envelope_csv(path: str | Path) -> Envelope:
+    with open(path, newline="", encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    for r in rows:
+        for k in ENVELOPE_COLUMNS:
+            if k != "point":
+                r[k] = float(r[k])
+    return envelope_of(rows)
+
+
+def histories_dataset(runs: Sequence, attrs: dict | None = None) -> xr.Dataset:
+    """Histories of several runs in one dataset.
+
+    Dimensions ``(speed_kmh, time, point)``; runs shorter than the longest are padded with
+    NaN after their last step (``n_steps`` tells where each ends).  All runs share ``dt``.
+    """
+    if not runs:
+        raise ValueError("no runs to write")
+    dt = runs[0].dt
+    n = max(r.t.size for r in runs)
+    points = list(runs[0].points)
+    shape = (len(runs), n, len(points))
+    data = {k: np.full(shape, np.nan) for k in ("displacement", "acceleration", "acceleration_raw")}
+    for i, r in enumerate(runs):
+        for k in data:
+            data[k][i, : r.t.size] = getattr(r, k)
+    units = {"displacement": "m", "acceleration": "m/s^2", "acceleration_raw": "m/s^2"}
+    long = {
+        "displacement": "deck deflection, positive downward",
+        "acceleration": f"deck acceleration low-pass filtered to the cut-off ({runs[0].cutoff_hz:.3g} Hz)",
+        "acceleration_raw": "deck acceleration, unfiltered",
+    }
+    ds = xr.Dataset(
+        {
+            k: (("speed_kmh", "time", "point"), v, {"units": units[k], "long_name": long[k]})
+            for k, v in data.items()
+        },
+        coords={
+            "speed_kmh": ("speed_kmh", [r.speed_kmh for r in runs], {"units": "km/h"}),
+            "time": ("time", np.arange(n) * dt, {"units": "s"}),
+            "point": ("point", points),
+            "x": ("point", runs[0].x, {"units": "m", "long_name": "output position from the left end"}),
+        },
+    )
+    ds["n_steps"] = ("speed_kmh", np.array([r.n_steps for r in runs], dtype=np.int64))
+    ds["t_last_axle_off"] = ("speed_kmh", [r.t_last_axle_off for r in runs], {"units": "s"})
+    ds.attrs.update({"dt": dt, "cutoff_hz": runs[0].cutoff_hz, **(attrs or {})})
+    return ds
+
+
+def write_histories(target: str | Path, runs: Sequence, attrs: dict | None = None) -> Path:
+    """Write :func:`histories_dataset` as netCDF (scipy backend, no extra library)."""
+    ds = histories_dataset(runs, attrs)
+    clean = {k: (json.dumps(v) if isinstance(v, (dict, list, tuple, bool)) or v is None else v) for k, v in ds.attrs.items()}
+    ds.attrs = clean
+    with atomic_path(target) as tmp:
+        ds.to_netcdf(tmp, engine="scipy")
+    return Path(target)
+
+
+def read_histories(path: str | Path) -> xr.Dataset:
+    """Load a histories file fully into memory (and close it)."""
+    with xr.open_dataset(path, engine="scipy") as ds:
+        return ds.load()
+
+
+def write_json(target: str | Path, obj: Any) -> Path:
+    def default(o):
+        if isinstance(o, np.generic):
+            return o.item()
+        if isinstance(o, np.ndarray):
+            return o.tolist()
+        raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+    return write_text_atomic(target, json.dumps(obj, indent=2, default=default) + "\n")
+
+
+def read_json(path: str | Path) -> Any:
+    return json.loads(Path(path).read_text(encoding="utf-8"))

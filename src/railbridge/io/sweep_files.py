@@ -1,0 +1,149 @@
+"""The output folder of a run or sweep.
+
+Layout of ``DIR``::
+
+    case.toml         copy of the case file that produced the results (when known)
+    summary.json      model, analysis and governing values; "complete": false while running
+    envelope.csv      one row per speed and output point (rewritten after every speed)
+    runs/*.nc         histories of each finished speed (removed once histories.nc exists)
+    histories.nc      all histories, dims (speed_kmh, time, point)
+    figures/*.png     written by :mod:`railbridge.plot.files`
+
+Everything is written atomically, so an interrupted sweep keeps the speeds it finished.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from ..fe.static import lm71_deflection
+from ..post.envelopes import envelope_of, run_maxima
+from ..post.resonance import characteristic_length, resonance_speeds_kmh
+from ..solve import Prepared, RunResult
+from .results import write_envelope_csv, write_histories, write_json, write_text_atomic
+
+__all__ = ["model_summary", "SweepWriter"]
+
+
+def model_summary(prepared: Prepared) -> dict:
+    """What was built and how it is analysed, for ``summary.json`` and ``railbridge info``."""
+    case, s = prepared.case, prepared.structure
+    f = s.frequencies
+    D = characteristic_length(case.train)
+    speeds = case.analysis.speeds_kmh
+    return {
+        "title": case.title,
+        "railbridge_version": __version__,
+        "bridge": {
+            "spans_m": list(case.bridge.spans),
+            "length_m": case.bridge.length,
+            "EI_Nm2": case.bridge.EI,
+            "mass_kg_per_m": case.bridge.mass,
+            "bridge_type": case.bridge.bridge_type,
+            "supports": ["rigid" if k is None else k for k in case.bridge.support_stiffness],
+        },
+        "model": {
+            "elements": int(s.mesh.x.size - 1),
+            "element_length_m": s.element_length,
+            "n_dof": s.n_dof,
+            "half_bandwidth": s.bandwidth,
+            "frequencies_hz": [float(x) for x in f],
+            "damping": s.damping_note,
+            "rayleigh_alpha_per_s": s.rayleigh.alpha,
+            "rayleigh_beta_s": s.rayleigh.beta,
+            "damping_ratio_f1": float(s.rayleigh.ratio_at(f[0])),
+            "cutoff_hz": s.cutoff_hz,
+        },
+        "train": {
+            "name": case.train.name,
+            "model": case.train_model,
+            "n_axles": case.train.n_axles,
+            "length_m": case.train.length,
+            "total_load_kN": case.train.total_load / 1e3,
+            "characteristic_length_m": D,
+        },
+        "track": {"model": case.track_model},
+        "analysis": {
+            "integrator": prepared.integrator.name,
+            "integrator_parameters": dataclasses.asdict(prepared.integrator),
+            "dt_s": case.analysis.dt,
+            "critical_dt_s": None if not np.isfinite(prepared.critical_dt) else prepared.critical_dt,
+            "speeds_kmh": list(speeds),
+            "free_vibration_s": case.analysis.free_vibration,
+        },
+        "resonance_speeds_kmh": (
+            [{"order": i, "speed_kmh": v} for i, v in resonance_speeds_kmh(f[0], D, 0.0, 1e4)] if D else []
+        ),
+        "lm71": [
+            {"point": o.name, "x_m": o.x, "deflection_m": lm71_deflection(s, o.x).deflection} for o in case.outputs
+        ],
+    }
+
+
+class SweepWriter:
+    """Writes a sweep's results into ``out`` as the speeds finish.
+
+    Parameters
+    ----------
+    out : path
+        Output folder (created).
+    prepared : Prepared
+        The sweep's model.
+    case_file : path, optional
+        Copied to ``out/case.toml`` for provenance.
+    """
+
+    def __init__(self, out, prepared: Prepared, case_file=None):
+        self.out = Path(out)
+        self.out.mkdir(parents=True, exist_ok=True)
+        self.prepared = prepared
+        self.rows: list[dict] = []
+        self.runs: list[RunResult] = []
+        self.summary = model_summary(prepared)
+        if case_file is not None:
+            write_text_atomic(self.out / "case.toml", Path(case_file).read_text(encoding="utf-8"))
+        for stale in ("histories.nc", "envelope.csv"):
+            (self.out / stale).unlink(missing_ok=True)
+        shutil.rmtree(self.out / "runs", ignore_errors=True)
+        self._write_summary(complete=False)
+
+    def _write_summary(self, complete: bool, extra: dict | None = None):
+        write_json(self.out / "summary.json", {**self.summary, "complete": complete, **(extra or {})})
+
+    def add(self, run: RunResult) -> None:
+        """Record one finished speed: its histories and the updated envelope."""
+        self.runs.append(run)
+        self.rows.extend(run_maxima(run))
+        write_histories(self.out / "runs" / f"v{run.speed_kmh:08.3f}.nc", [run])
+        write_envelope_csv(self.out / "envelope.csv", envelope_of(self.rows))
+
+    def finish(self, compute_seconds: float, wall_seconds: float) -> dict:
+        """Write the combined histories and the final summary; returns the governing values."""
+        env = envelope_of(self.rows)
+        governing = {}
+        for p in env.points:
+            d = env.peak("max_displacement_m", p)
+            a = env.peak("max_acceleration_ms2", p)
+            governing[p] = {
+                "max_displacement_m": d["max_displacement_m"],
+                "speed_max_displacement_kmh": d["speed_kmh"],
+                "max_acceleration_ms2": a["max_acceleration_ms2"],
+                "speed_max_acceleration_kmh": a["speed_kmh"],
+            }
+        runs = sorted(self.runs, key=lambda r: r.speed_kmh)
+        write_histories(self.out / "histories.nc", runs, {"title": self.summary["title"]})
+        shutil.rmtree(self.out / "runs", ignore_errors=True)
+        n_steps = sum(r.n_steps for r in runs)
+        timing = {
+            "compute_seconds": compute_seconds,
+            "wall_seconds": wall_seconds,
+            "steps": n_steps,
+            "us_per_step": 1e6 * compute_seconds / max(n_steps, 1),
+        }
+        self._write_summary(True, {"governing": governing, "timing": timing})
+        return governing

@@ -1,0 +1,161 @@
+"""The bridge deck as the user describes it: spans, section, supports and damping.
+
+All quantities in SI units.  The deck is a plane Euler-Bernoulli beam over ``len(spans)``
+spans: simply supported for one span, continuous over the intermediate supports for
+several.  Supports are pinned/roller in the vertical plane (rotation free); each one is rigid
+or an elastic vertical spring.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .eurocode import BRIDGE_TYPES, code_damping_ratio
+
+__all__ = [
+    "BRIDGE_TYPES",
+    "RayleighDamping",
+    "RatioDamping",
+    "Bridge",
+    "code_damping_ratio",
+]
+
+
+
+@dataclass(frozen=True)
+class RayleighDamping:
+    """``C = alpha M + beta K``.
+
+    Attributes
+    ----------
+    alpha : float
+        Mass-proportional coefficient [1/s].
+    beta : float
+        Stiffness-proportional coefficient [s].
+    """
+
+    alpha: float
+    beta: float
+
+    def __post_init__(self):
+        if not (math.isfinite(self.alpha) and self.alpha >= 0):
+            raise ValueError(f"Rayleigh alpha must be a finite number >= 0, got {self.alpha}")
+        if not (math.isfinite(self.beta) and self.beta >= 0):
+            raise ValueError(f"Rayleigh beta must be a finite number >= 0, got {self.beta}")
+
+    def ratio_at(self, frequency_hz):
+        """Damping ratio [-] this matrix gives a mode of ``frequency_hz`` [Hz]."""
+        w = 2 * np.pi * np.asarray(frequency_hz, dtype=float)
+        return self.alpha / (2 * w) + self.beta * w / 2
+
+
+@dataclass(frozen=True)
+class RatioDamping:
+    """Rayleigh damping fitted to a damping ratio at two frequencies.
+
+    Attributes
+    ----------
+    ratio : float
+        Damping ratio [-], e.g. 0.01 for 1 %.
+    frequencies : tuple of 2 floats or None
+        ``(f_a, f_b)`` [Hz] where the ratio is matched exactly.  ``None``: the bridge's first
+        frequency and the EN 1990 A2 cut-off frequency, so that every mode in the range the
+        acceleration check looks at has at most ``ratio`` (the conservative side).
+    source : str
+        Where the ratio came from (e.g. "EN 1991-2 Table 6.6, prestressed-concrete, L = 23.5 m").
+    """
+
+    ratio: float
+    frequencies: tuple[float, float] | None = None
+    source: str = "user"
+
+    def __post_init__(self):
+        if not (math.isfinite(self.ratio) and 0 <= self.ratio < 1):
+            raise ValueError(f"damping ratio must be in [0, 1), got {self.ratio}")
+        if self.frequencies is not None:
+            fa, fb = self.frequencies
+            if not (fa > 0 and fb > 0 and fa != fb):
+                raise ValueError(f"damping frequencies must be two different positive values, got {self.frequencies}")
+
+    def rayleigh(self, f_a: float, f_b: float) -> RayleighDamping:
+        """Coefficients matching ``ratio`` at ``f_a`` and ``f_b`` [Hz]."""
+        wa, wb = 2 * np.pi * f_a, 2 * np.pi * f_b
+        return RayleighDamping(alpha=2 * self.ratio * wa * wb / (wa + wb), beta=2 * self.ratio / (wa + wb))
+
+
+@dataclass(frozen=True)
+class Bridge:
+    """A beam deck over one or several spans.
+
+    Attributes
+    ----------
+    spans : tuple of float
+        Span lengths [m], left to right.
+    E : float
+        Young's modulus [Pa].
+    I : float
+        Second moment of area [m^4].
+    mass : float
+        Mass per unit length [kg/m] (deck plus superimposed dead load).
+    damping : RayleighDamping or RatioDamping
+        Structural damping of the deck.
+    support_stiffness : tuple of (float or None)
+        Vertical stiffness of each of the ``len(spans) + 1`` supports [N/m]; ``None`` = rigid.
+    element_length : float or None
+        Target element length [m]; ``None`` = chosen from the shortest wavelength of interest.
+    bridge_type : str or None
+        EN 1991-2 Table 6.6 category, if given (used for default damping and reports).
+    """
+
+    spans: tuple[float, ...]
+    E: float
+    I: float
+    mass: float
+    damping: RayleighDamping | RatioDamping
+    support_stiffness: tuple[float | None, ...] = ()
+    element_length: float | None = None
+    bridge_type: str | None = None
+
+    def __post_init__(self):
+        spans = tuple(float(s) for s in self.spans)
+        object.__setattr__(self, "spans", spans)
+        if not spans or any(not (math.isfinite(s) and s > 0) for s in spans):
+            raise ValueError(f"spans must be positive lengths in m, got {self.spans}")
+        for name in ("E", "I", "mass"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be a finite number > 0, got {v}")
+        sup = tuple(self.support_stiffness) or (None,) * (len(spans) + 1)
+        if len(sup) != len(spans) + 1:
+            raise ValueError(f"support_stiffness needs {len(spans) + 1} values (one per support), got {len(sup)}")
+        for k in sup:
+            if k is not None and not (math.isfinite(k) and k > 0):
+                raise ValueError(f"support stiffness must be > 0 N/m or rigid, got {k}")
+        object.__setattr__(self, "support_stiffness", sup)
+        if self.element_length is not None and not (self.element_length > 0):
+            raise ValueError(f"element_length must be > 0 m, got {self.element_length}")
+        if self.bridge_type is not None and self.bridge_type not in BRIDGE_TYPES:
+            raise ValueError(f"unknown bridge type {self.bridge_type!r}; expected one of {', '.join(BRIDGE_TYPES)}")
+
+    @property
+    def EI(self) -> float:
+        """Flexural stiffness [N m^2]."""
+        return self.E * self.I
+
+    @property
+    def length(self) -> float:
+        """Total length between end supports [m]."""
+        return float(sum(self.spans))
+
+    @property
+    def support_positions(self) -> np.ndarray:
+        """x of every support [m], shape (n_spans + 1,)."""
+        return np.concatenate([[0.0], np.cumsum(self.spans)])
+
+    def simply_supported_frequency(self, n: int = 1, span: float | None = None) -> float:
+        """Closed-form n-th frequency [Hz] of a simply supported span (the longest by default)."""
+        L = max(self.spans) if span is None else span
+        return n * n * math.pi / (2 * L * L) * math.sqrt(self.EI / self.mass)

@@ -1,0 +1,98 @@
+"""Envelopes: the maxima of each run, one row per speed and output point."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["ENVELOPE_COLUMNS", "Envelope", "run_maxima", "envelope_of"]
+
+#: Column order of ``envelope.csv``; units are in the names.
+ENVELOPE_COLUMNS = (
+    "speed_kmh",
+    "point",
+    "x_m",
+    "max_displacement_m",
+    "t_max_displacement_s",
+    "max_acceleration_ms2",
+    "t_max_acceleration_s",
+    "max_acceleration_raw_ms2",
+    "cutoff_hz",
+)
+
+
+def run_maxima(run) -> list[dict]:
+    """Rows of maxima of absolute values for one :class:`~railbridge.solve.RunResult`.
+
+    ``max_acceleration_ms2`` is of the acceleration filtered to the cut-off (the value the
+    EN 1990 A2 check uses); ``max_acceleration_raw_ms2`` of the unfiltered one.
+    """
+    rows = []
+    for j, name in enumerate(run.points):
+        d = np.abs(run.displacement[:, j])
+        a = np.abs(run.acceleration[:, j])
+        kd, ka = int(np.argmax(d)), int(np.argmax(a))
+        rows.append(
+            {
+                "speed_kmh": run.speed_kmh,
+                "point": name,
+                "x_m": float(run.x[j]),
+                "max_displacement_m": float(d[kd]),
+                "t_max_displacement_s": float(run.t[kd]),
+                "max_acceleration_ms2": float(a[ka]),
+                "t_max_acceleration_s": float(run.t[ka]),
+                "max_acceleration_raw_ms2": float(np.max(np.abs(run.acceleration_raw[:, j]))),
+                "cutoff_hz": float(run.cutoff_hz),
+            }
+        )
+    return rows
+
+
+@dataclass(frozen=True)
+class Envelope:
+    """Column-wise envelope table.
+
+    Attributes
+    ----------
+    columns : dict of str to ndarray
+        One array per name in :data:`ENVELOPE_COLUMNS`, rows sorted by (point order, speed).
+    """
+
+    columns: dict
+
+    @property
+    def points(self) -> tuple[str, ...]:
+        return tuple(dict.fromkeys(self.columns["point"].tolist()))
+
+    def rows(self) -> list[dict]:
+        n = len(self.columns["speed_kmh"])
+        return [{k: self.columns[k][i].item() for k in ENVELOPE_COLUMNS} for i in range(n)]
+
+    def of_point(self, point: str) -> dict:
+        """Columns restricted to one output point, sorted by speed."""
+        m = self.columns["point"] == point
+        if not np.any(m):
+            raise KeyError(f"no output point {point!r}; have {', '.join(self.points)}")
+        order = np.argsort(self.columns["speed_kmh"][m], kind="stable")
+        return {k: v[m][order] for k, v in self.columns.items()}
+
+    def peak(self, column: str, point: str | None = None) -> dict:
+        """The row where ``column`` is largest (over all points unless ``point`` is given)."""
+        cols = self.of_point(point) if point else self.columns
+        k = int(np.argmax(cols[column]))
+        return {c: cols[c][k].item() for c in ENVELOPE_COLUMNS}
+
+
+def envelope_of(rows: Iterable[dict]) -> Envelope:
+    """Assemble rows (from :func:`run_maxima` or a CSV file) into an :class:`Envelope`."""
+    rows = list(rows)
+    points = list(dict.fromkeys(r["point"] for r in rows))
+    rows.sort(key=lambda r: (points.index(r["point"]), float(r["speed_kmh"])))
+    cols = {}
+    for k in ENVELOPE_COLUMNS:
+        vals = [r[k] for r in rows]
+        cols[k] = np.array(vals, dtype=object if k == "point" else float)
+    cols["point"] = cols["point"].astype(str)
+    return Envelope(cols)

@@ -1,0 +1,167 @@
+"""One train passage at one speed: ``run(case, speed_kmh) -> RunResult``.
+
+The expensive, speed-independent set-up (mesh, matrices, modes, integrator, observation) is
+done once by :func:`prepare` and shared by all speeds of a sweep.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from .fe.shape import add_moving_forces, observation_matrix
+from .fe.structure import Structure, build_structure
+from .integrate import check_step, make_integrator
+from .integrate.banded import cholesky_solve_inplace, factor
+from .integrate.base import Integrator, MovingForces, Observation, State
+from .model.case import Case
+from .post.filters import lowpass
+
+__all__ = ["Prepared", "RunResult", "prepare", "run", "passage_duration"]
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """Speed-independent part of a case, built once.
+
+    Attributes
+    ----------
+    case : Case
+    structure : Structure
+    integrator : Integrator
+    observation : Observation
+        One row per output point (deck deflection by Hermite interpolation).
+    critical_dt : float
+        Stability limit of the integrator for this structure [s] (inf if unconditional).
+    """
+
+    case: Case
+    structure: Structure
+    integrator: Integrator
+    observation: Observation
+    critical_dt: float
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """Histories of one passage.
+
+    Attributes
+    ----------
+    speed_kmh : float
+    dt : float
+        [s].
+    t : float64 (n_steps + 1,)
+        [s]; t = 0 when the leading axle is over the left end support.
+    points : tuple of str
+        Output names, in column order.
+    x : float64 (n_points,)
+        Output positions [m].
+    displacement : float64 (n_steps + 1, n_points)
+        Deck deflection [m], positive downward.
+    acceleration : float64 (n_steps + 1, n_points)
+        Deck acceleration filtered to ``cutoff_hz`` [m/s^2].
+    acceleration_raw : float64 (n_steps + 1, n_points)
+        Unfiltered [m/s^2].
+    cutoff_hz : float
+    t_last_axle_off : float
+        When the last axle leaves the bridge [s].
+    compute_seconds : float
+        Wall time of the time integration (set-up excluded).
+    """
+
+    speed_kmh: float
+    dt: float
+    t: np.ndarray
+    points: tuple[str, ...]
+    x: np.ndarray
+    displacement: np.ndarray
+    acceleration: np.ndarray
+    acceleration_raw: np.ndarray
+    cutoff_hz: float
+    t_last_axle_off: float
+    compute_seconds: float
+
+    @property
+    def n_steps(self) -> int:
+        return self.t.size - 1
+
+
+def prepare(case: Case, structure: Structure | None = None) -> Prepared:
+    """Build the structural model, the integrator and the observation of a case.
+
+    Raises
+    ------
+    UnstableStepError
+        When ``case.analysis.dt`` exceeds the stability limit of a conditionally stable
+        integrator on this structure.
+    """
+    a = case.analysis
+    structure = structure or build_structure(case.bridge, cutoff_hz=a.cutoff_frequency)
+    integrator = make_integrator(a.integrator, a.integrator_parameters)
+    critical = check_step(integrator, structure.system, a.dt)
+    idx, w = observation_matrix(structure.mesh.x, structure.deck_dofs, [o.x for o in case.outputs])
+    if a.dt > 1.0 / (10.0 * structure.cutoff_hz):
+        log.warning(
+            "dt = %g s gives fewer than 10 steps per period at the %.1f Hz cut-off; accelerations near the "
+            "cut-off will be inaccurate", a.dt, structure.cutoff_hz,
+        )
+    return Prepared(case, structure, integrator, Observation(idx, w), critical)
+
+
+def passage_duration(case: Case, speed_ms: float) -> tuple[float, float]:
+    """``(t_last_axle_off, t_end)`` [s] of a passage entering at x = 0 at t = 0."""
+    off = (case.bridge.length + case.train.length) / speed_ms
+    return off, off + case.analysis.free_vibration
+
+
+def run(case: Case, speed_kmh: float, prepared: Prepared | None = None) -> RunResult:
+    """Simulate one passage of the case's train at ``speed_kmh``.
+
+    The leading axle is over the left end support at t = 0 and the structure is at rest
+    (responses are about the static equilibrium of the unloaded bridge); the run ends
+    ``free_vibration`` seconds after the last axle has left.
+    """
+    if not (math.isfinite(speed_kmh) and speed_kmh > 0):
+        raise ValueError(f"speed must be > 0 km/h, got {speed_kmh}")
+    p = prepared or prepare(case)
+    s = p.structure
+    a = case.analysis
+    v = speed_kmh / 3.6
+    t_off, t_end = passage_duration(case, v)
+    n_steps = int(math.ceil(t_end / a.dt - 1e-9))
+    forces = MovingForces(s.running_x, s.running_dofs, -case.train.offsets, case.train.loads, v)
+    # initial acceleration from equilibrium at t = 0 (zero unless an axle sits inside an element)
+    f0 = np.zeros(s.n_dof)
+    add_moving_forces(0.0, forces.line_x, forces.line_dofs, forces.pos0, forces.values, v, f0)
+    if np.any(f0):
+        cholesky_solve_inplace(factor(s.system.mass), f0)
+    state0 = State(np.zeros(s.n_dof), np.zeros(s.n_dof), f0)
+    t0 = time.perf_counter()
+    hist = p.integrator.integrate(s.system, forces, state0, a.dt, n_steps, p.observation)
+    elapsed = time.perf_counter() - t0
+    if not (np.all(np.isfinite(hist.displacement)) and np.all(np.isfinite(hist.acceleration))):
+        raise FloatingPointError(
+            f"the response at {speed_kmh:g} km/h is not finite: the integration diverged "
+            f"({p.integrator.name}, dt = {a.dt:g} s)"
+        )
+    acc = lowpass(hist.acceleration, a.dt, s.cutoff_hz)
+    return RunResult(
+        speed_kmh=float(speed_kmh),
+        dt=a.dt,
+        t=hist.t,
+        points=tuple(o.name for o in case.outputs),
+        x=np.array([o.x for o in case.outputs]),
+        displacement=hist.displacement,
+        acceleration=acc,
+        acceleration_raw=hist.acceleration,
+        cutoff_hz=s.cutoff_hz,
+        t_last_axle_off=t_off,
+        compute_seconds=elapsed,
+    )

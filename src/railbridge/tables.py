@@ -1,0 +1,141 @@
+"""Reading validated values out of parsed TOML tables, with errors that say where.
+
+Every file reader (case files, train files, study files) walks its tables with a
+:class:`Table`, which records the keys it consumed so :meth:`Table.finish` can refuse the
+unknown ones, naming the allowed keys.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from typing import Any
+
+from .errors import CaseError
+
+__all__ = ["Table"]
+
+
+def _join(prefix: str, key: str) -> str:
+    return f"{prefix}.{key}" if prefix else key
+
+
+class Table:
+    """A view of one TOML table at a key path.
+
+    Parameters
+    ----------
+    data : dict
+        The parsed table.
+    path : str
+        Its dotted key path ("" for the top level).
+    source : str or None
+        File name, for messages.
+    """
+
+    def __init__(self, data: Any, path: str = "", source: str | None = None):
+        if not isinstance(data, dict):
+            raise CaseError(f"expected a table, got {type(data).__name__} {data!r}", key=path or None, source=source)
+        self.data = data
+        self.path = path
+        self.source = source
+        self._used: set[str] = set()
+
+    # -- errors ---------------------------------------------------------------------------
+    def error(self, key: str | None, message: str) -> CaseError:
+        """A CaseError located at ``key`` of this table."""
+        return CaseError(message, key=_join(self.path, key) if key else (self.path or None), source=self.source)
+
+    # -- access ---------------------------------------------------------------------------
+    def has(self, key: str) -> bool:
+        return key in self.data
+
+    def raw(self, key: str, default: Any = ..., *, required: bool = False) -> Any:
+        self._used.add(key)
+        if key in self.data:
+            return self.data[key]
+        if required or default is ...:
+            raise self.error(key, "this key is required")
+        return default
+
+    def sub(self, key: str, *, required: bool = False) -> "Table | None":
+        """The sub-table ``key`` (None when absent and not required)."""
+        if key not in self.data and not required:
+            self._used.add(key)
+            return None
+        return Table(self.raw(key, required=True), _join(self.path, key), self.source)
+
+    def string(self, key: str, default: Any = ..., *, choices: Iterable[str] | None = None) -> str:
+        v = self.raw(key, default)
+        if v is None and default is None:
+            return None
+        if not isinstance(v, str):
+            raise self.error(key, f"expected a string, got {v!r}")
+        if choices is not None:
+            choices = tuple(choices)
+            if v not in choices:
+                raise self.error(key, f"unknown value {v!r}; expected one of {', '.join(repr(c) for c in choices)}")
+        return v
+
+    def number(
+        self,
+        key: str,
+        default: Any = ...,
+        *,
+        unit: str = "",
+        positive: bool = False,
+        minimum: float | None = None,
+        maximum: float | None = None,
+    ) -> float:
+        v = self.raw(key, default)
+        if v is None and default is None:
+            return None
+        return check_number(v, self.error, key, unit=unit, positive=positive, minimum=minimum, maximum=maximum)
+
+    def numbers(self, key: str, default: Any = ..., *, unit: str = "", positive: bool = False) -> tuple[float, ...]:
+        """A number or a non-empty array of numbers, as a tuple."""
+        v = self.raw(key, default)
+        if v is None and default is None:
+            return None
+        if isinstance(v, (int, float)) and not isinstance(v, bool):
+            v = [v]
+        if not isinstance(v, list) or not v:
+            raise self.error(key, f"expected a number or a non-empty array of numbers [{unit}], got {v!r}")
+        return tuple(
+            check_number(x, self.error, f"{key}[{i}]", unit=unit, positive=positive) for i, x in enumerate(v)
+        )
+
+    def tables(self, key: str) -> list["Table"]:
+        """An array of tables (``[[key]]``), possibly empty."""
+        v = self.raw(key, [])
+        if isinstance(v, dict):
+            v = [v]
+        if not isinstance(v, list):
+            raise self.error(key, f"expected an array of tables, got {v!r}")
+        return [Table(t, f"{_join(self.path, key)}[{i}]", self.source) for i, t in enumerate(v)]
+
+    def finish(self) -> None:
+        """Refuse keys that were never read."""
+        unknown = [k for k in self.data if k not in self._used]
+        if unknown:
+            allowed = ", ".join(sorted(self._used)) or "none"
+            raise self.error(
+                unknown[0], f"unknown key '{unknown[0]}'; allowed keys here: {allowed}"
+            )
+
+
+def check_number(v, error, key, *, unit="", positive=False, minimum=None, maximum=None) -> float:
+    """Validate one numeric value; ``error(key, message)`` builds the exception."""
+    u = f" {unit}" if unit else ""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise error(key, f"expected a number{(' in' + u) if unit else ''}, got {v!r}")
+    v = float(v)
+    if not math.isfinite(v):
+        raise error(key, f"expected a finite number, got {v}")
+    if positive and not v > 0:
+        raise error(key, f"must be > 0{u}, got {v:g}")
+    if minimum is not None and v < minimum:
+        raise error(key, f"must be >= {minimum:g}{u}, got {v:g}")
+    if maximum is not None and v > maximum:
+        raise error(key, f"must be <= {maximum:g}{u}, got {v:g}")
+    return v
