@@ -18,6 +18,7 @@ __all__ = [
     "fryba_modal_state",
     "fryba_midspan",
     "fryba_deflection",
+    "moving_forces_midspan",
     "fryba_daf",
     "fryba_free_amplitude",
     "ss_point_load_deflection",
@@ -142,7 +143,7 @@ def _forced_mode(F, wn, W, t):
     return q, qd
 
 
-def fryba_modal_state(t, L, EI, m, P, v, n_modes=200):
+def fryba_modal_state(t, L, EI, m, P, v, n_modes=200, modes=None):
     """Modal coordinates q_j(t) [m] of w = sum_j q_j sin(j pi x/L) under a moving force.
 
     Undamped simply supported beam; the force P enters at x = 0 at t = 0 and moves at v.
@@ -153,23 +154,26 @@ def fryba_modal_state(t, L, EI, m, P, v, n_modes=200):
     left, each mode vibrates freely from its state at tau:
     q_j(t) = q_j(tau) cos w_j(t - tau) + q_j'(tau)/w_j sin w_j(t - tau).
 
-    Returns float64 (n_modes, t.size).
+    ``modes`` (int array) overrides ``range(1, n_modes + 1)``.
+
+    Returns float64 (len(modes), t.size).
     """
     t = np.atleast_1d(np.asarray(t, dtype=float))
     tau = L / v
     w = math.pi * v / L
     c = math.pi**2 * math.sqrt(EI / m) / L**2  # omega_1
     F = 2.0 * P / (m * L)
-    q = np.empty((n_modes, t.size))
+    modes = np.arange(1, n_modes + 1) if modes is None else np.asarray(modes)
+    q = np.empty((modes.size, t.size))
     on = t <= tau
-    for j in range(1, n_modes + 1):
+    for i, j in enumerate(modes):
         wj = j * j * c
         W = j * w
         qj, _ = _forced_mode(F, wj, W, t[on])
         q_tau, qd_tau = _forced_mode(F, wj, W, np.array([tau]))
         s = t[~on] - tau
-        q[j - 1, on] = qj
-        q[j - 1, ~on] = q_tau[0] * np.cos(wj * s) + qd_tau[0] / wj * np.sin(wj * s)
+        q[i, on] = qj
+        q[i, ~on] = q_tau[0] * np.cos(wj * s) + qd_tau[0] / wj * np.sin(wj * s)
     return q
 
 
@@ -182,17 +186,37 @@ def fryba_deflection(x, t, L, EI, m, P, v, n_modes=200):
 
 
 def fryba_midspan(t, L, EI, m, P, v, n_modes=200):
-    """Mid-span deflection history w(L/2, t) [m] (only odd modes contribute)."""
-    return fryba_deflection([L / 2], t, L, EI, m, P, v, n_modes)[:, 0]
+    """Mid-span deflection history w(L/2, t) [m] (only the odd modes j <= n_modes contribute,
+    with sin(j pi/2) = (-1)^((j-1)/2))."""
+    j = np.arange(1, n_modes + 1, 2)
+    q = fryba_modal_state(t, L, EI, m, P, v, modes=j)
+    return np.where((j // 2) % 2 == 0, 1.0, -1.0) @ q
 
 
-def fryba_daf(alpha, free_vibration_periods=0.0, n_modes=200, n_t=20_001):
+def moving_forces_midspan(t, L, EI, m, offsets, loads, v, n_modes=200):
+    """Mid-span deflection [m] under a train of forces, by superposition of the series above.
+
+    Force k is ``offsets[k]`` [m] behind the first and enters the span at t = offsets[k]/v;
+    before that it contributes nothing (the beam is linear and starts at rest).
+    """
+    t = np.asarray(t, dtype=float)
+    w = np.zeros_like(t)
+    for off, P in zip(offsets, loads):
+        tk = t - off / v
+        on = tk >= 0.0
+        if np.any(on):
+            w[on] += fryba_midspan(tk[on], L, EI, m, P, v, n_modes)
+    return w
+
+
+def fryba_daf(alpha, free_vibration_periods=0.0, n_modes=61, n_t=20_001):
     """Dynamic amplification max_t w(L/2, t) / (P L^3 / 48 EI) at speed parameter alpha.
 
     alpha = v / (2 f1 L).  The crossing lasts tau = pi/(alpha w1); ``free_vibration_periods``
     > 0 extends the search over that many first-mode periods after the force has left (the
     "max incl. free vibration" row of benchmarks.md B1).  Dimensionless: computed for a unit
-    beam (L = EI = m = P = 1).
+    beam (L = EI = m = P = 1).  The default 61 modes truncate the series by
+    (96/pi^4) sum_{j>61} 1/j^4 ~ 1.4e-6 of the static deflection.
     """
     L = EI = m = P = 1.0
     w1 = math.pi**2
@@ -210,9 +234,9 @@ def fryba_free_amplitude(alpha):
     From the modal state at tau (omega tau = pi, omega_1 tau = pi/alpha):
     A_1 = w0 * 2 alpha |cos(pi/(2 alpha))| / |1 - alpha^2|, w0 = 2PL^3/(pi^4 EI); it vanishes
     at alpha = 1/(2k+1), the single-load form of the cancellation L/d = k + 1/2 (at the first
-    resonance v = f1 d, alpha = d/(2L)).  At alpha = 1/(2k+1) every mode j cancels:
-    its amplitude is proportional to |cos(j^2 pi/(2 alpha)... )|, precisely
-    2 - 2 (-1)^j cos(j^2 pi / alpha) = 0 because j^2 (2k+1) has the parity of j.
+    resonance v = f1 d, alpha = d/(2L)).  At alpha = 1/(2k+1) every mode j cancels: mode j
+    leaves with an amplitude proportional to sqrt(2 - 2 (-1)^j cos(j^2 pi / alpha)), which is
+    zero because j^2 (2k+1) has the parity of j.
     """
     w0_over_static = 96.0 / math.pi**4
     if math.isclose(alpha, 1.0):

@@ -266,7 +266,7 @@ def test_central_difference_is_the_three_level_recurrence():
 # -------------------------------------------------------- 4. order of convergence
 
 M2 = np.array([[2.0, 0.3], [0.3, 1.0]])
-K2 = (2 * np.pi) ** 2 * np.array([[3.0, -1.0], [-1.0, 2.0]])  # f = 1.1 and 2.2 Hz
+K2 = (2 * np.pi) ** 2 * np.array([[3.0, -1.0], [-1.0, 2.0]])  # f = 0.91 and 1.77 Hz
 C2 = np.array([[0.4, -0.1], [-0.1, 0.3]])  # not proportional
 # one force running from DOF 0 to DOF 1 (shape functions N1, N3 of one element): a smooth
 # cubic load in t; it starts on the line at t = 0 (a0 includes it) and is still on at t_end
@@ -291,7 +291,7 @@ def test_order_of_convergence(scheme, order, two_dof_reference):
     system = banded_system(M2, C2, K2)
     state0 = equilibrium_state(M2, C2, K2, FORCE2, u0, v0)
     errs = []
-    for n in (200, 400, 800):  # omega_max dt = 0.07 .. 0.017: asymptotic range
+    for n in (200, 400, 800):  # omega_max dt = 0.11 .. 0.028: asymptotic range
         h = scheme.integrate(system, FORCE2, state0, 2.0 / n, n, Observation.of_dofs([0, 1]))
         errs.append(np.max(np.abs(h.displacement - ref(h.t))))
     orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
@@ -302,12 +302,13 @@ def test_order_of_convergence(scheme, order, two_dof_reference):
 
 
 def test_quasi_static_beam_under_slow_force():
-    # Hermite beam, force at 0.5 m/s: lowest load frequency pi v / L = 0.16 rad/s against
-    # omega_1 ~ 80 rad/s, so dynamic effects are ~(0.16/80)^2 = 4e-6 of the static response,
-    # and the nodal static deflection of Hermite elements is exact: P L^3 / (48 EI).
+    # Hermite beam, force at 0.5 m/s: load frequency pi v / L = 0.157 rad/s against
+    # omega_1 = 31.2 rad/s, so dynamic effects are ~(0.157 / 31.2)^2 = 2.5e-5 of the static
+    # response (measured: 2.5e-5), and the nodal static deflection of Hermite elements is
+    # exact: P L^3 / (48 EI).  Checks add_moving_forces with rotational DOFs.
     length, ei, mass, p = 10.0, 1e9, 1e4, 1e5
     x, dofs, mm, kk = hermite_beam(8, length, ei, mass)
-    cc = 2 * 0.05 * 80.0 * mm  # 5 % at the first mode: kills the (tiny) start-up transient
+    cc = 2 * 0.05 * 31.2 * mm  # 5 % at the first mode: damps the (tiny) start-up transient
     system = banded_system(mm, cc, kk)
     forces = MovingForces(x, dofs, np.array([0.0]), np.array([p]), 0.5)
     mid = dofs[4, 0]
@@ -417,7 +418,7 @@ def test_bad_step_arguments():
 
 
 def test_all_schemes_agree_on_a_chain_under_a_moving_force():
-    # 4 masses of 1000 kg between 5 springs of 1e6 N/m: f = 2.5 .. 9.5 Hz; 2 % Rayleigh
+    # 4 masses of 1000 kg between 5 springs of 1e6 N/m: f = 3.1 .. 9.6 Hz; 2 % Rayleigh
     n, m, k = 4, 1000.0, 1e6
     kk = k * (2 * np.eye(n) - np.eye(n, k=1) - np.eye(n, k=-1))
     mm = m * np.eye(n)
@@ -429,28 +430,32 @@ def test_all_schemes_agree_on_a_chain_under_a_moving_force():
     # leaves smoothly; 20 kN at 4 m/s, on for 1.25 s, then 0.25 s of free vibration
     line_dofs = np.array([[-1, -1], [0, -1], [1, -1], [2, -1], [3, -1], [-1, -1]])
     forces = MovingForces(np.arange(6.0), line_dofs, np.array([0.0]), np.array([2e4]), 4.0)
-    t_end, dt = 1.5, 1e-3  # omega_max dt = 0.06, 17 steps per period of the highest mode
+    t_end, dt = 1.5, 1e-3  # omega_max dt = 0.06: 105 steps per period of the highest mode
     state0 = State.at_rest(n)
     ref = reference_solution(mm, cc, kk, forces, np.zeros(n), np.zeros(n), t_end)
     obs = Observation.of_dofs(np.arange(n))
     peak = np.abs(ref(np.linspace(0, t_end, 1501))).max()
-    results = {}
+    t1 = 2 * math.pi / w[0]
+    err, const, disp = {}, {}, {}
     for scheme in ALL_DEFAULTS:
         check_step(scheme, system, dt)
         h = scheme.integrate(system, forces, state0, dt, round(t_end / dt), obs)
-        err = np.abs(h.displacement - ref(h.t)).max()
-        # tolerance from the error constant: the response is quasi-static plus free
-        # vibration that accumulates a phase error 2 pi (t_end / T) PE(dt / T) in each
-        # mode; bound it by the worst mode (the lowest has the most cycles, the highest
-        # the largest PE) with a safety factor 2, in units of the peak response
-        bound = 2 * peak * max(
-            (w_i * t_end) * (abs(spectral_properties(scheme, dt * w_i / (2 * math.pi))["period_elongation"])
-                             + spectral_properties(scheme, dt * w_i / (2 * math.pi))["xi"])
-            for w_i in w)  # fmt: skip
-        assert err < bound, (scheme, err, bound)
-        assert err < 2e-3 * peak  # all second order and well resolved: < 0.2 % of the peak
-        results[scheme.name] = h.displacement
-    names = list(results)
+        err[scheme.name] = np.abs(h.displacement - ref(h.t)).max() / peak
+        # error constant: the free-vibration part of each mode drifts by its period
+        # elongation and numerical damping per cycle, all modes scaling as (omega dt)^2
+        # for these second-order schemes, so the error should be proportional to
+        # |PE| + xi at dt / T1, with the SAME factor for every scheme
+        p = spectral_properties(scheme, dt / t1)
+        const[scheme.name] = abs(p["period_elongation"]) + p["xi"]
+        disp[scheme.name] = h.displacement
+    # measured: error / (|PE| + xi) = 4.6 (Wilson) .. 5.0 (central difference)
+    ratio = {name: err[name] / const[name] for name in err}
+    kappa = float(np.median(list(ratio.values())))
+    for name in err:
+        assert err[name] < 1e-3  # well resolved: every scheme within 0.1 % of the peak
+        assert 0.85 * kappa < ratio[name] < 1.15 * kappa, (name, ratio)
+    names = list(disp)
     for i, a in enumerate(names):
         for b in names[i + 1:]:
-            assert np.abs(results[a] - results[b]).max() < 4e-3 * peak, (a, b)
+            diff = np.abs(disp[a] - disp[b]).max() / peak
+            assert diff < 1.15 * kappa * (const[a] + const[b]), (a, b, diff)

@@ -14,7 +14,7 @@ from importlib import resources
 from pathlib import Path
 
 from . import __version__, library
-from .errors import CaseError, RailbridgeError
+from .errors import CaseError, RailbridgeError, UnstableStepError
 from .io.case_file import load_case, parse_speeds
 from .io.sweep_files import SweepWriter, model_summary
 from .solve import prepare
@@ -37,12 +37,20 @@ def _progress(total: int, desc: str):
     return tqdm(total=total, desc=desc, unit="speed", disable=not sys.stderr.isatty(), leave=False)
 
 
+def _prepare(case, case_path: str):
+    """:func:`prepare`, with a refused time step located in the case file."""
+    try:
+        return prepare(case)
+    except UnstableStepError as exc:
+        raise CaseError(str(exc), key="analysis.dt", source=case_path) from None
+
+
 def _run_sweep(case_path: str, out: str, speeds, plots: bool) -> int:
     case = load_case(case_path)
     if speeds is not None:
         case = case.with_speeds(speeds)
     t0 = time.perf_counter()
-    prepared = prepare(case)
+    prepared = _prepare(case, case_path)
     s = prepared.structure
     print(
         f"{case.title}: {s.mesh.x.size - 1} elements, {s.n_dof} DOFs (half-bandwidth {s.bandwidth}), "
@@ -78,7 +86,9 @@ def _run_sweep(case_path: str, out: str, speeds, plots: bool) -> int:
 
 
 def cmd_run(args) -> int:
-    return _run_sweep(args.case, args.out, (args.speed_kmh,), not args.no_plots)
+    # validated like the case file's speeds, so a bad value is exit 2, not a traceback
+    speeds = parse_speeds(args.speed_kmh, lambda key, msg: CaseError(msg, key="--speed-kmh"))
+    return _run_sweep(args.case, args.out, speeds, not args.no_plots)
 
 
 def cmd_sweep(args) -> int:
@@ -102,7 +112,7 @@ def cmd_plot(args) -> int:
 
 def cmd_info(args) -> int:
     case = load_case(args.case)
-    info = model_summary(prepare(case))
+    info = model_summary(_prepare(case, args.case))
     m = info["model"]
     print(info["title"])
     print(f"  spans {info['bridge']['spans_m']} m, EI = {info['bridge']['EI_Nm2']:.4g} N m², m = {info['bridge']['mass_kg_per_m']:g} kg/m")

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .fe.shape import add_moving_forces, observation_matrix
+from .fe.shape import add_moving_forces
 from .fe.structure import Structure, build_structure
 from .integrate import check_step, make_integrator
 from .integrate.banded import cholesky_solve_inplace, factor
@@ -21,7 +21,7 @@ from .integrate.base import Integrator, MovingForces, Observation, State
 from .model.case import Case
 from .post.filters import lowpass
 
-__all__ = ["Prepared", "RunResult", "prepare", "run", "passage_duration"]
+__all__ = ["Prepared", "RunResult", "prepare", "run", "passage_duration", "entry_position"]
 
 log = logging.getLogger(__name__)
 
@@ -36,7 +36,7 @@ class Prepared:
     structure : Structure
     integrator : Integrator
     observation : Observation
-        One row per output point (deck deflection by Hermite interpolation).
+        One row per output point (vertical displacement of its layer).
     critical_dt : float
         Stability limit of the integrator for this structure [s] (inf if unconditional).
     """
@@ -58,7 +58,8 @@ class RunResult:
     dt : float
         [s].
     t : float64 (n_steps + 1,)
-        [s]; t = 0 when the leading axle is over the left end support.
+        [s]; t = 0 when the leading axle enters the model (the left support, or the start
+        of the left approach with a track).
     points : tuple of str
         Output names, in column order.
     x : float64 (n_points,)
@@ -103,10 +104,12 @@ def prepare(case: Case, structure: Structure | None = None) -> Prepared:
         integrator on this structure.
     """
     a = case.analysis
-    structure = structure or build_structure(case.bridge, cutoff_hz=a.cutoff_frequency)
+    structure = structure or build_structure(case.bridge, case.track, cutoff_hz=a.cutoff_frequency)
     integrator = make_integrator(a.integrator, a.integrator_parameters)
     critical = check_step(integrator, structure.system, a.dt)
-    idx, w = observation_matrix(structure.mesh.x, structure.deck_dofs, [o.x for o in case.outputs])
+    rows = [structure.observe(o.layer, o.x) for o in case.outputs]
+    idx = np.concatenate([r[0] for r in rows])
+    w = np.concatenate([r[1] for r in rows])
     if a.dt > 1.0 / (10.0 * structure.cutoff_hz):
         log.warning(
             "dt = %g s gives fewer than 10 steps per period at the %.1f Hz cut-off; accelerations near the "
@@ -115,16 +118,23 @@ def prepare(case: Case, structure: Structure | None = None) -> Prepared:
     return Prepared(case, structure, integrator, Observation(idx, w), critical)
 
 
+def entry_position(case: Case) -> float:
+    """Where the leading axle is at t = 0 [m]: the start of the modelled running surface
+    (the left end of the left approach with a track, else the left support)."""
+    return -case.track.approach_length if case.track is not None else 0.0
+
+
 def passage_duration(case: Case, speed_ms: float) -> tuple[float, float]:
-    """``(t_last_axle_off, t_end)`` [s] of a passage entering at x = 0 at t = 0."""
-    off = (case.bridge.length + case.train.length) / speed_ms
+    """``(t_last_axle_off, t_end)`` [s]: when the last axle leaves the bridge and when the
+    run ends, ``free_vibration`` later."""
+    off = (case.bridge.length - entry_position(case) + case.train.length) / speed_ms
     return off, off + case.analysis.free_vibration
 
 
 def run(case: Case, speed_kmh: float, prepared: Prepared | None = None) -> RunResult:
     """Simulate one passage of the case's train at ``speed_kmh``.
 
-    The leading axle is over the left end support at t = 0 and the structure is at rest
+    The leading axle enters the model at t = 0 (:func:`entry_position`) and the structure is at rest
     (responses are about the static equilibrium of the unloaded bridge); the run ends
     ``free_vibration`` seconds after the last axle has left.
     """
@@ -136,7 +146,7 @@ def run(case: Case, speed_kmh: float, prepared: Prepared | None = None) -> RunRe
     v = speed_kmh / 3.6
     t_off, t_end = passage_duration(case, v)
     n_steps = int(math.ceil(t_end / a.dt - 1e-9))
-    forces = MovingForces(s.running_x, s.running_dofs, -case.train.offsets, case.train.loads, v)
+    forces = MovingForces(s.running_x, s.running_dofs, entry_position(case) - case.train.offsets, case.train.loads, v)
     # initial acceleration from equilibrium at t = 0 (zero unless an axle sits inside an element)
     f0 = np.zeros(s.n_dof)
     add_moving_forces(0.0, forces.line_x, forces.line_dofs, forces.pos0, forces.values, v, f0)

@@ -8,12 +8,12 @@ unknown ones, naming the allowed keys.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from typing import Any
 
-from .errors import CaseError
+from .errors import CaseError, NotImplementedFeatureError
 
-__all__ = ["Table"]
+__all__ = ["Table", "check_number"]
 
 
 def _join(prefix: str, key: str) -> str:
@@ -105,6 +105,16 @@ class Table:
             check_number(x, self.error, f"{key}[{i}]", unit=unit, positive=positive) for i, x in enumerate(v)
         )
 
+    def integer(self, key: str, default: Any = ..., *, minimum: int | None = None) -> int:
+        """An integer (``true``/``false`` and floats such as ``2.0`` are refused)."""
+        v = self.raw(key, default)
+        if v is None and default is None:
+            return None
+        if isinstance(v, bool) or not isinstance(v, int) or (minimum is not None and v < minimum):
+            at_least = f" >= {minimum}" if minimum is not None else ""
+            raise self.error(key, f"must be an integer{at_least}, got {v!r}")
+        return v
+
     def tables(self, key: str) -> list["Table"]:
         """An array of tables (``[[key]]``), possibly empty."""
         v = self.raw(key, [])
@@ -113,6 +123,28 @@ class Table:
         if not isinstance(v, list):
             raise self.error(key, f"expected an array of tables, got {v!r}")
         return [Table(t, f"{_join(self.path, key)}[{i}]", self.source) for i, t in enumerate(v)]
+
+    def allow(self, *keys: str) -> None:
+        """Count ``keys`` as known (listed as allowed by :meth:`finish`) without reading them."""
+        self._used.update(keys)
+
+    def check_keys(self, allowed: Iterable[str], *, not_implemented: Mapping[str, str] | None = None) -> None:
+        """Refuse unknown keys up front, before any value is read.
+
+        The table's keys are checked in file order: the first one in ``not_implemented``
+        raises :class:`~railbridge.errors.NotImplementedFeatureError` with the mapped message,
+        the first one outside ``allowed`` a :class:`CaseError` listing ``allowed`` in the
+        order given.  The allowed keys then count as known for :meth:`finish`.
+        """
+        allowed = tuple(allowed)
+        for key in self.data:
+            if not_implemented and key in not_implemented:
+                raise NotImplementedFeatureError(
+                    not_implemented[key], key=_join(self.path, key), source=self.source
+                )
+            if key not in allowed:
+                raise self.error(key, f"unknown key '{key}'; allowed keys here: {', '.join(allowed) or 'none'}")
+        self.allow(*allowed)
 
     def finish(self) -> None:
         """Refuse keys that were never read."""

@@ -34,14 +34,18 @@ def static_displacement(structure: Structure, positions, loads) -> np.ndarray:
 
 
 def influence_line(structure: Structure, x: float, s: np.ndarray) -> np.ndarray:
-    """Deflection at ``x`` [m] per unit downward load [N] at each position ``s`` [m].
+    """Deck deflection at ``x`` [m] per unit downward load [N] on the running surface at
+    each position ``s`` [m].
 
-    By Maxwell's reciprocity this is the deflection line under a unit load at ``x``, so a
-    single solve gives the whole line.
+    By Maxwell's reciprocity this is the running surface's deflection line under a unit
+    load on the deck at ``x``, so a single solve gives the whole line.
     """
-    u = static_displacement(structure, [x], [1.0])
+    idx, w = structure.observe("deck", [x])
+    f = np.zeros(structure.n_dof)
+    np.add.at(f, idx[0], w[0])
+    cholesky_solve_inplace(factor(structure.system.stiffness), f)
     idx, w = observation_matrix(structure.running_x, structure.running_dofs, s)
-    return np.sum(w * u[idx], axis=1)
+    return np.sum(w * f[idx], axis=1)
 
 
 @dataclass(frozen=True)
@@ -64,11 +68,12 @@ class LM71Result:
 
 
 def lm71_deflection(structure: Structure, x: float, lm71: LoadModel71 | None = None) -> LM71Result:
-    """Largest downward deflection at ``x`` under LM71 placed anywhere on the bridge.
+    """Largest downward deck deflection at ``x`` under LM71 placed anywhere on the bridge.
 
     The distributed load acts wherever it increases the deflection (positive influence),
     except over the 6.4 m zone of the point loads; the point-load group is moved along the
-    bridge on a 0.02 m grid.
+    bridge on a 0.02 m grid.  With a track the loads act on the rail, between the bridge
+    ends (load on the approaches is ignored: its influence on the deck is negligible).
     """
     lm71 = lm71 or LoadModel71()
     length = float(structure.mesh.x[-1])

@@ -1,4 +1,4 @@
-"""The assembled structural model of a case: matrices, running surface, modes, damping.
+"""The assembled structural model of a case: matrices, layers, modes, damping.
 
 This is the one place where the user's description (``model``) becomes matrices; the
 integrators receive only the :class:`~railbridge.integrate.base.LinearSystem`.
@@ -7,23 +7,28 @@ integrators receive only the :class:`~railbridge.integrate.base.LinearSystem`.
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..integrate.base import LinearSystem
 from ..model.bridge import Bridge, RatioDamping, RayleighDamping
 from ..model.eurocode import acceleration_cutoff
+from ..model.track import Track
 from .assembly import assemble_band, half_bandwidth
 from .deck import ELEMENTS_PER_WAVELENGTH, DeckMesh, deck_blocks, mesh_deck
 from .modal import Modes, bending_wavelength, eigenmodes
+from .shape import observation_matrix
+from .track import assemble_track
 
-__all__ = ["Structure", "build_structure", "default_element_length"]
+__all__ = ["Structure", "build_structure", "default_element_length", "LAYERS"]
 
 log = logging.getLogger(__name__)
 
 #: Modes computed for reporting and the cut-off rule (f3 is needed).
 N_MODES = 6
+#: Output layers, from the running surface down.
+LAYERS = ("rail", "sleeper", "ballast", "deck")
 
 
 @dataclass(frozen=True)
@@ -39,17 +44,22 @@ class Structure:
     deck_dofs : int64 (n_nodes, 2)
         (w, theta) DOFs of the deck nodes (-1 = fixed).
     running_x, running_dofs : ndarray
-        Hermite line the axle loads travel on (the deck when there is no track).
+        Hermite line the axle loads travel on: the rail with a track, else the deck.
     modes : Modes
         Lowest modes of the undamped system.
     rayleigh : RayleighDamping
-        The damping coefficients actually used.
+        The deck's damping coefficients actually used.
     damping_note : str
         How they were obtained.
     cutoff_hz : float
         Frequency cut-off for filtered accelerations [Hz].
     element_length : float
         Longest deck element [m].
+    track : Track or None
+    point_layers : dict
+        ``{"sleeper": (x, dofs), "ballast": (x, dofs)}`` for the discrete track layers.
+    deck_mass_per_m : float
+        Mass per metre of the deck beam as modelled [kg/m].
     """
 
     system: LinearSystem
@@ -62,6 +72,9 @@ class Structure:
     damping_note: str
     cutoff_hz: float
     element_length: float
+    track: Track | None = None
+    point_layers: dict = field(default_factory=dict)
+    deck_mass_per_m: float = 0.0
 
     @property
     def n_dof(self) -> int:
@@ -76,8 +89,63 @@ class Structure:
         """Lowest natural frequencies [Hz]."""
         return self.modes.frequencies
 
+    @property
+    def layers(self) -> tuple[str, ...]:
+        """Layers that exist in this model."""
+        if self.track is None:
+            return ("deck",)
+        return ("rail", *self.point_layers, "deck")
 
-def _matrices(bridge: Bridge, mesh: DeckMesh):
+    def layer_extent(self, layer: str) -> tuple[float, float]:
+        """x range [m] where ``layer`` exists."""
+        if layer == "deck":
+            return float(self.mesh.x[0]), float(self.mesh.x[-1])
+        if layer == "rail":
+            return float(self.running_x[0]), float(self.running_x[-1])
+        x = self.point_layers[layer][0]
+        return float(x[0]), float(x[-1])
+
+    def observe(self, layer: str, x) -> tuple[np.ndarray, np.ndarray]:
+        """Observation rows (idx, weights), shape (n, 4), for vertical displacement.
+
+        Line layers (deck, rail) are interpolated with their Hermite functions; point layers
+        (sleeper, ballast) take the element nearest to each x.
+        """
+        if layer not in self.layers:
+            raise ValueError(f"layer {layer!r} does not exist in this model; it has {', '.join(self.layers)}")
+        x = np.atleast_1d(np.asarray(x, dtype=float))
+        if layer == "deck":
+            return observation_matrix(self.mesh.x, self.deck_dofs, x)
+        if layer == "rail":
+            return observation_matrix(self.running_x, self.running_dofs, x)
+        px, pd = self.point_layers[layer]
+        k = np.abs(px[None, :] - x[:, None]).argmin(axis=1)
+        idx = np.zeros((x.size, 4), dtype=np.int64)
+        w = np.zeros((x.size, 4))
+        idx[:, 0], w[:, 0] = pd[k], 1.0
+        return idx, w
+
+    def mode_shapes(self, x: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Deck deflection of each mode, scaled to a largest |w| of 1.
+
+        Parameters
+        ----------
+        x : float64 (n_x,), optional
+            Where to sample [m]; default every deck node.
+
+        Returns
+        -------
+        x : float64 (n_x,)
+        shapes : float64 (n_modes, n_x)
+        """
+        x = self.mesh.x if x is None else np.asarray(x, dtype=float)
+        idx, w = self.observe("deck", x)
+        shapes = np.einsum("pj,pjm->mp", w, self.modes.vectors[idx])
+        peak = np.abs(shapes).max(axis=1, keepdims=True)
+        return x, shapes / np.where(peak > 0, peak, 1.0)
+
+
+def _deck_matrices(bridge: Bridge, mesh: DeckMesh):
     blocks = deck_blocks(bridge, mesh)
     u = half_bandwidth([d for d, _ in blocks.stiffness + blocks.mass])
     K = assemble_band(blocks.n_dof, u, blocks.stiffness)
@@ -93,53 +161,84 @@ def default_element_length(bridge: Bridge) -> float:
     frequency (:data:`~railbridge.fe.deck.ELEMENTS_PER_WAVELENGTH`).
     """
     coarse = mesh_deck(bridge, element_length=max(bridge.spans))
-    _, K, M = _matrices(bridge, coarse)
+    _, K, M = _deck_matrices(bridge, coarse)
     f = eigenmodes(M, K, 3).frequencies
     f3 = f[2] if f.size > 2 else f[-1]
     fc = acceleration_cutoff(f[0], f3)
     return bending_wavelength(bridge.EI, bridge.mass, fc) / ELEMENTS_PER_WAVELENGTH
 
 
-def build_structure(bridge: Bridge, *, cutoff_hz: float | None = None) -> Structure:
-    """Mesh, assemble and analyse the deck.
+def _rayleigh(damping, f1: float, fc: float) -> tuple[RayleighDamping, str]:
+    if isinstance(damping, RatioDamping):
+        fa, fb = damping.frequencies or (f1, fc)
+        r = damping.rayleigh(fa, fb)
+        return r, (
+            f"damping ratio {damping.ratio:.4g} ({damping.source}) matched at {fa:.3g} Hz and {fb:.3g} Hz: "
+            f"alpha = {r.alpha:.4g} 1/s, beta = {r.beta:.4g} s"
+        )
+    return damping, f"Rayleigh alpha = {damping.alpha:.4g} 1/s, beta = {damping.beta:.4g} s (given)"
+
+
+def build_structure(bridge: Bridge, track: Track | None = None, *, cutoff_hz: float | None = None) -> Structure:
+    """Mesh, assemble and analyse the deck (and the track, when given).
 
     Parameters
     ----------
     bridge : Bridge
+    track : Track, optional
+        Ballasted track on the bridge and the approaches; ``None`` = loads act on the deck.
     cutoff_hz : float, optional
         Override of the EN 1990 A2 acceleration cut-off [Hz].
     """
     h = bridge.element_length or default_element_length(bridge)
     mesh = mesh_deck(bridge, h)
-    blocks, K, M = _matrices(bridge, mesh)
+    point_layers = {}
+    if track is None:
+        blocks, K, M = _deck_matrices(bridge, mesh)
+        K_deck, M_deck, C_track = K, M, None
+        deck_dofs = running_dofs = blocks.line_dofs
+        running_x = mesh.x
+        deck_mass = bridge.mass
+    else:
+        ta = assemble_track(bridge, mesh, track)
+        u = half_bandwidth([d for d, _ in ta.stiffness + ta.mass + ta.damping])
+        K = assemble_band(ta.n_dof, u, ta.stiffness)
+        M = assemble_band(ta.n_dof, u, ta.mass)
+        K_deck = assemble_band(ta.n_dof, u, ta.deck_stiffness)
+        M_deck = assemble_band(ta.n_dof, u, ta.deck_mass)
+        C_track = assemble_band(ta.n_dof, u, ta.damping)
+        deck_dofs, running_x, running_dofs = ta.deck_dofs, ta.rail_x, ta.rail_dofs
+        deck_mass = ta.deck_mass_per_m
+        if ta.sleeper_x.size:
+            point_layers["sleeper"] = (ta.sleeper_x, ta.sleeper_dofs)
+            if np.all(ta.ballast_dofs >= 0):
+                point_layers["ballast"] = (ta.sleeper_x, ta.ballast_dofs)
     modes = eigenmodes(M, K, N_MODES)
     f = modes.frequencies
     fc = cutoff_hz if cutoff_hz is not None else acceleration_cutoff(f[0], f[min(2, f.size - 1)])
-    damping = bridge.damping
-    if isinstance(damping, RatioDamping):
-        fa, fb = damping.frequencies or (float(f[0]), fc)
-        rayleigh = damping.rayleigh(fa, fb)
-        note = (
-            f"damping ratio {damping.ratio:.4g} ({damping.source}) matched at {fa:.3g} Hz and {fb:.3g} Hz: "
-            f"alpha = {rayleigh.alpha:.4g} 1/s, beta = {rayleigh.beta:.4g} s"
-        )
-    else:
-        rayleigh = damping
-        note = f"Rayleigh alpha = {rayleigh.alpha:.4g} 1/s, beta = {rayleigh.beta:.4g} s (given)"
-    C = rayleigh.alpha * M + rayleigh.beta * K
+    rayleigh, note = _rayleigh(bridge.damping, float(f[0]), fc)
+    # deck damping on the deck only; the track's damping comes from its dashpots
+    C = rayleigh.alpha * M_deck + rayleigh.beta * K_deck
+    if C_track is not None:
+        C = C + C_track
     log.info(
-        "deck: %d elements (h = %.3f m), %d DOFs, half-bandwidth %d, f1 = %.3f Hz",
-        mesh.x.size - 1, float(mesh.element_lengths.max()), blocks.n_dof, K.shape[0] - 1, f[0],
+        "model: %d deck elements (h = %.3f m)%s, %d DOFs, half-bandwidth %d, f1 = %.3f Hz",
+        mesh.x.size - 1, float(mesh.element_lengths.max()),
+        f", track model {track.model} over {running_x[-1] - running_x[0]:.1f} m" if track else "",
+        K.shape[1], K.shape[0] - 1, f[0],
     )
     return Structure(
         system=LinearSystem(M, C, K),
         mesh=mesh,
-        deck_dofs=blocks.line_dofs,
-        running_x=mesh.x,
-        running_dofs=blocks.line_dofs,
+        deck_dofs=deck_dofs,
+        running_x=running_x,
+        running_dofs=running_dofs,
         modes=modes,
         rayleigh=rayleigh,
         damping_note=note,
         cutoff_hz=float(fc),
         element_length=float(mesh.element_lengths.max()),
+        track=track,
+        point_layers=point_layers,
+        deck_mass_per_m=float(deck_mass),
     )

@@ -119,7 +119,9 @@ def prepare(
         raise ValueError("pos0 and values must be 1-D arrays of the same length")
     idx, w = observation.idx, observation.weights
     if idx.ndim != 2 or idx.shape != w.shape:
-        raise ValueError(f"observation idx {idx.shape} and weights {w.shape} must match (n_obs, k)")
+        raise ValueError(
+            f"observation idx {idx.shape} and weights {w.shape} must both be (n_obs, k)"
+        )
     if idx.size and (idx.min() < 0 or idx.max() >= n):
         raise ValueError(f"observation refers to DOFs outside 0..{n - 1}")
     n_obs = idx.shape[0]
@@ -200,4 +202,5 @@ def amplification_matrix(integrator: Integrator, omega_dt: float, zeta: float = 
 
 def spectral_radius(integrator: Integrator, omega_dt: float, zeta: float = 0.0) -> float:
     """Largest eigenvalue modulus of :func:`amplification_matrix`."""
-    return float(np.max(np.abs(np.linalg.eigvals(amplification_matrix(integrator, omega_dt, zeta)))))
+    amp = amplification_matrix(integrator, omega_dt, zeta)
+    return float(np.max(np.abs(np.linalg.eigvals(amp))))

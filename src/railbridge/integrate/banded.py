@@ -6,7 +6,8 @@ Storage is LAPACK's upper band form, the one ``scipy.linalg.cholesky_banded`` ta
 
 Factorisation happens once per run in scipy (LAPACK ``pbtrf``); the per-step work -- products
 and the two triangular solves -- is here, compiled, because a scipy call per step would cost
-more than the step's arithmetic.
+more than the step's arithmetic.  The per-step kernels take flat layouts derived from the
+band storage (:func:`band_rows`, :func:`factor`).
 """
 
 from __future__ import annotations
@@ -17,7 +18,9 @@ import scipy.linalg
 import scipy.sparse
 
 __all__ = [
+    "band_rows",
     "band_matvec_add",
+    "band_matvec2_add",
     "cholesky_solve_inplace",
     "factor",
     "dense_to_band",
@@ -25,61 +28,101 @@ __all__ = [
 ]
 
 
-@nb.njit(cache=True)
-def band_matvec_add(ab, x, scale, out):
-    """``out += scale * A @ x`` for symmetric ``A`` in upper band storage ``ab``."""
+# Per-step kernels work on *flat* arrays with a fixed inner trip count: numba vectorises
+# such loops (5-8x faster here than indexing the 2-D band storage, whose strided inner loops
+# it does not vectorise).  The layouts:
+#   rows  (n * w,), w = 2u + 1:  rows[i*w + k] = A[i, i - u + k]   (full band, row by row)
+#   chol  (n * (2u + 1),):       [ fwd (n*u) | bwd (n*u) | 1/diag (n) ] of A = U^T U, with
+#                                fwd[j*u + k] = U[j - u + k, j] (column j above the diagonal)
+#                                bwd[i*u + k] = U[i, i + 1 + k] (row i right of the diagonal)
+# Entries outside the matrix are zero, so the edge rows only shorten the loops.
+
+
+def band_rows(ab: np.ndarray) -> np.ndarray:
+    """Flat full-band row layout of the symmetric band matrix ``ab`` (see module notes)."""
     u = ab.shape[0] - 1
     n = ab.shape[1]
-    for j in range(n):
-        xj = scale * x[j]
-        acc = ab[u, j] * xj
-        lo = j - u
-        if lo < 0:
-            lo = 0
-        for i in range(lo, j):
-            a = ab[u + i - j, j]
-            out[i] += a * xj
-            acc += scale * a * x[i]
-        out[j] += acc
+    w = 2 * u + 1
+    rows = np.zeros((n, w))
+    for k in range(u + 1):  # k-th super-diagonal: A[i, i + k] = ab[u - k, i + k]
+        d = ab[u - k, k:]
+        rows[: n - k, u + k] = d
+        rows[k:, u - k] = d
+    return rows.ravel()
 
 
-@nb.njit(cache=True)
-def cholesky_solve_inplace(cb, b):
-    """Solve ``A x = b`` in place given ``cb``, the upper banded Cholesky factor of ``A``.
+@nb.njit(cache=True, fastmath=True, inline="always")
+def _dot(a, b):
+    # on slices LLVM sees two contiguous, non-overlapping operands and vectorises the sum
+    s = 0.0
+    for k in range(a.size):
+        s += a[k] * b[k]
+    return s
 
-    ``cb`` is what ``scipy.linalg.cholesky_banded(ab, lower=False)`` returns (A = U^T U).
-    """
-    u = cb.shape[0] - 1
-    n = cb.shape[1]
+
+@nb.njit(cache=True, fastmath=True)
+def band_matvec_add(rows, x, scale, out):
+    """``out += scale * A @ x`` for ``A`` in flat row layout (:func:`band_rows`)."""
+    n = x.size
+    w = rows.size // n
+    u = (w - 1) // 2
+    for i in range(n):
+        lo = max(0, u - i)
+        hi = min(w, n - i + u)
+        out[i] += scale * _dot(rows[i * w + lo : i * w + hi], x[i - u + lo : i - u + hi])
+
+
+@nb.njit(cache=True, fastmath=True)
+def band_matvec2_add(rows_a, x, rows_b, y, scale, out):
+    """``out += scale * (A @ x + B @ y)`` for two matrices of the same band layout (one pass)."""
+    n = x.size
+    w = rows_a.size // n
+    u = (w - 1) // 2
+    for i in range(n):
+        lo = max(0, u - i)
+        hi = min(w, n - i + u)
+        r0, r1 = i * w + lo, i * w + hi
+        c0, c1 = i - u + lo, i - u + hi
+        out[i] += scale * (_dot(rows_a[r0:r1], x[c0:c1]) + _dot(rows_b[r0:r1], y[c0:c1]))
+
+
+@nb.njit(cache=True, fastmath=True)
+def cholesky_solve_inplace(chol, b):
+    """Solve ``A x = b`` in place with the packed factor of :func:`factor`."""
+    n = b.size
+    u = (chol.size // n - 1) // 2
+    nu = n * u
     # forward: U^T y = b
     for j in range(n):
-        s = b[j]
-        lo = j - u
-        if lo < 0:
-            lo = 0
-        for i in range(lo, j):
-            s -= cb[u + i - j, j] * b[i]
-        b[j] = s / cb[u, j]
+        lo = max(0, u - j)
+        b[j] = (b[j] - _dot(chol[j * u + lo : j * u + u], b[j - u + lo : j])) * chol[2 * nu + j]
     # backward: U x = y
     for i in range(n - 1, -1, -1):
-        s = b[i]
-        hi = i + u
-        if hi > n - 1:
-            hi = n - 1
-        for j in range(i + 1, hi + 1):
-            s -= cb[u + i - j, j] * b[j]
-        b[i] = s / cb[u, i]
+        m = min(u, n - 1 - i)
+        base = nu + i * u
+        b[i] = (b[i] - _dot(chol[base : base + m], b[i + 1 : i + 1 + m])) * chol[2 * nu + i]
 
 
 def factor(ab: np.ndarray) -> np.ndarray:
-    """Upper banded Cholesky factor of a symmetric positive definite banded matrix.
+    """Packed Cholesky factor (see module notes) of a symmetric positive definite band matrix.
+
+    The factorisation is LAPACK's ``pbtrf`` through ``scipy.linalg.cholesky_banded``.
 
     Raises
     ------
     numpy.linalg.LinAlgError
         If the matrix is not positive definite (e.g. a mechanism: an unsupported span).
     """
-    return scipy.linalg.cholesky_banded(np.ascontiguousarray(ab), lower=False)
+    cb = scipy.linalg.cholesky_banded(np.ascontiguousarray(ab), lower=False)
+    u = cb.shape[0] - 1
+    n = cb.shape[1]
+    fwd = np.zeros((n, u))
+    bwd = np.zeros((n, u))
+    for k in range(1, u + 1):  # U[i, i + k] = cb[u - k, i + k]
+        d = cb[u - k, k:]
+        fwd[k:, u - k] = d  # column j = i + k, row i = j - k -> slot u - k
+        bwd[: n - k, k - 1] = d  # row i, column i + k -> slot k - 1
+    return np.concatenate([fwd.ravel(), bwd.ravel(), 1.0 / cb[u]])
 
 
 def dense_to_band(a: np.ndarray, u: int) -> np.ndarray:

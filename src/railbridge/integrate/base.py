@@ -12,11 +12,14 @@ through :func:`railbridge.integrate.make_integrator`.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import ClassVar
 
 import numpy as np
+
+from .banded import band_rows
 
 __all__ = [
     "LinearSystem",
@@ -56,6 +59,12 @@ class LinearSystem:
     @property
     def n_dof(self) -> int:
         return self.mass.shape[1]
+
+    @functools.cached_property
+    def rows(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(M, C, K)`` in the flat row layout the compiled kernels take
+        (:func:`~railbridge.integrate.banded.band_rows`), built once per system."""
+        return band_rows(self.mass), band_rows(self.damping), band_rows(self.stiffness)
 
     @property
     def bandwidth(self) -> int:

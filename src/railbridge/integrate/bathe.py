@@ -32,7 +32,7 @@ import numpy as np
 from ..errors import CaseError
 from ..fe.shape import add_moving_forces
 from ._common import effective_factor, observe, prepare
-from .banded import band_matvec_add, cholesky_solve_inplace
+from .banded import band_matvec2_add, band_matvec_add, cholesky_solve_inplace
 from .base import History, Integrator, LinearSystem, MovingForces, Observation, State
 
 __all__ = ["Bathe"]
@@ -67,8 +67,7 @@ def _bathe_kernel(
             rhs[i] = f[i]
             w1[i] = v[i] + 0.5 * h * a[i]
             w2[i] = u[i] + h * v[i] + 0.25 * h * h * a[i]
-        band_matvec_add(cb, w1, -1.0, rhs)
-        band_matvec_add(kb, w2, -1.0, rhs)
+        band_matvec2_add(cb, w1, kb, w2, -1.0, rhs)
         cholesky_solve_inplace(chol1, rhs)
         for i in range(n):
             dv[i] = 0.5 * h * (a[i] + rhs[i])
@@ -81,8 +80,7 @@ def _bathe_kernel(
             rhs[i] = f[i]
             w1[i] = c2 * dx[i]
             w2[i] = c2 * dv[i] + c3 * c2 * dx[i] - c3 * v[i]
-        band_matvec_add(kb, u, -1.0, rhs)
-        band_matvec_add(cb, w1, -1.0, rhs)
+        band_matvec2_add(kb, u, cb, w1, -1.0, rhs)
         band_matvec_add(mb, w2, -1.0, rhs)
         cholesky_solve_inplace(chol2, rhs)
         for i in range(n):
@@ -133,7 +131,7 @@ class Bathe(Integrator):
         chol1 = effective_factor(system, 1.0, 0.5 * h, 0.25 * h * h, self.name)
         chol2 = effective_factor(system, c3 * c3, c3, 1.0, self.name)
         _bathe_kernel(
-            system.mass, system.damping, system.stiffness, chol1, chol2,
+            *system.rows, chol1, chol2,
             g, dt, run.n_steps, *run.forces_args(),
             run.u, run.v, run.a, run.obs_idx, run.obs_w, run.displacement, run.acceleration,
         )  # fmt: skip

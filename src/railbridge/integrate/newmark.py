@@ -32,7 +32,7 @@ import numpy as np
 from ..errors import CaseError
 from ..fe.shape import add_moving_forces
 from ._common import effective_factor, observe, prepare
-from .banded import band_matvec_add, cholesky_solve_inplace
+from .banded import band_matvec2_add, band_matvec_add, cholesky_solve_inplace
 from .base import History, Integrator, LinearSystem, MovingForces, Observation, State
 
 __all__ = ["AlphaCoefficients", "Newmark", "HHTAlpha", "GeneralizedAlpha", "CentralDifference"]
@@ -52,7 +52,6 @@ def _alpha_kernel(
     vt = np.empty(n)
     wk = np.empty(n)
     wc = np.empty(n)
-    wm = np.empty(n)
     rhs = np.empty(n)
     add_moving_forces(0.0, line_x, line_dofs, pos0, values, speed, f0)
     observe(obs_idx, obs_w, u, disp, 0)
@@ -70,14 +69,16 @@ def _alpha_kernel(
         for i in range(n):
             ut[i] = u[i] + dt * v[i] + cu * a[i]
             vt[i] = v[i] + cv * a[i]
-            wk[i] = bf * ut[i] + af * u[i]
-            wc[i] = bf * vt[i] + af * v[i]
-            wm[i] = am * a[i]
             rhs[i] = bf * f1[i] + af * f0[i]
-        band_matvec_add(kb, wk, -1.0, rhs)
-        band_matvec_add(cb, wc, -1.0, rhs)
+        if af != 0.0:
+            for i in range(n):
+                wk[i] = bf * ut[i] + af * u[i]
+                wc[i] = bf * vt[i] + af * v[i]
+            band_matvec2_add(kb, wk, cb, wc, -1.0, rhs)
+        else:
+            band_matvec2_add(kb, ut, cb, vt, -1.0, rhs)
         if am != 0.0:
-            band_matvec_add(mb, wm, -1.0, rhs)
+            band_matvec_add(mb, a, -am, rhs)
         cholesky_solve_inplace(chol, rhs)
         for i in range(n):
             a[i] = rhs[i]
@@ -124,7 +125,7 @@ class _AlphaFamily(Integrator):
             system, 1.0 - am, (1.0 - af) * gamma * dt, (1.0 - af) * beta * dt * dt, self.name
         )
         _alpha_kernel(
-            system.mass, system.damping, system.stiffness, chol,
+            *system.rows, chol,
             beta, gamma, am, af, dt, run.n_steps, *run.forces_args(),
             run.u, run.v, run.a, run.obs_idx, run.obs_w, run.displacement, run.acceleration,
         )  # fmt: skip

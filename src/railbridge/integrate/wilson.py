@@ -28,7 +28,7 @@ import numpy as np
 from ..errors import CaseError
 from ..fe.shape import add_moving_forces
 from ._common import effective_factor, observe, prepare, spectral_radius
-from .banded import band_matvec_add, cholesky_solve_inplace
+from .banded import band_matvec2_add, band_matvec_add, cholesky_solve_inplace
 from .base import History, Integrator, LinearSystem, MovingForces, Observation, State
 
 __all__ = ["WilsonTheta"]
@@ -62,8 +62,7 @@ def _wilson_kernel(
             rhs[i] = f0[i] + theta * (f1[i] - f0[i])
             wc[i] = v[i] + 0.5 * tau * a[i]
             wk[i] = u[i] + tau * v[i] + tau * tau / 3.0 * a[i]
-        band_matvec_add(kb, wk, -1.0, rhs)
-        band_matvec_add(cb, wc, -1.0, rhs)
+        band_matvec2_add(kb, wk, cb, wc, -1.0, rhs)
         cholesky_solve_inplace(chol, rhs)
         for i in range(n):
             a0 = a[i]
@@ -157,7 +156,7 @@ class WilsonTheta(Integrator):
         tau = self.theta * run.dt
         chol = effective_factor(system, 1.0, 0.5 * tau, tau * tau / 6.0, self.name)
         _wilson_kernel(
-            system.mass, system.damping, system.stiffness, chol,
+            *system.rows, chol,
             self.theta, run.dt, run.n_steps, *run.forces_args(),
             run.u, run.v, run.a, run.obs_idx, run.obs_w, run.displacement, run.acceleration,
         )  # fmt: skip

@@ -15,10 +15,15 @@ from ..errors import CaseError, NotImplementedFeatureError
 from ..model.analysis import Analysis, OutputPoint, speed_range
 from ..model.bridge import Bridge, RatioDamping, RayleighDamping
 from ..model.case import TRACK_MODELS, TRAIN_MODELS, Case
+from ..model.track import DEFAULT_APPROACH_LENGTH, TRACK_DEFAULTS, Rail, Track
+from ..model.train import Train
 from ..model.eurocode import BRIDGE_TYPES, code_damping_ratio
-from ..tables import Table
+from ..tables import Table, check_number
 
 __all__ = ["load_case", "parse_case", "read_toml", "parse_speeds"]
+
+# a one-axle train, only to ask a Case where output layers exist
+_PROBE_TRAIN = Train("probe", [0.0], [1.0])
 
 #: Integrator parameters accepted in [analysis]; which scheme owns which is checked by
 #: :func:`railbridge.integrate.make_integrator`.
@@ -64,10 +69,11 @@ def parse_speeds(value: Any, error, key: str = "speeds_kmh") -> tuple[float, ...
             raise error(key, f"expected 'start:stop:step' in km/h, got {value!r}")
         value = {"start": nums[0], "stop": nums[1], "step": nums[2]}
     if isinstance(value, dict):
-        t = Table(value, key)
-        start = t.number("start", unit="km/h", positive=True) if "start" in value else _missing(error, key, "start")
-        stop = t.number("stop", unit="km/h", positive=True) if "stop" in value else _missing(error, key, "stop")
-        step = t.number("step", unit="km/h", positive=True) if "step" in value else _missing(error, key, "step")
+        # through ``error``, so that messages carry the file and the full key path
+        start, stop, step = (
+            check_number(value[k], error, f"{key}.{k}", unit="km/h", positive=True) if k in value else _missing(error, key, k)
+            for k in ("start", "stop", "step")
+        )
         unknown = set(value) - {"start", "stop", "step"}
         if unknown:
             raise error(f"{key}.{sorted(unknown)[0]}", "unknown key; allowed keys here: start, step, stop")
@@ -126,6 +132,7 @@ def _parse_damping(b: Table, spans: tuple[float, ...], bridge_type: str | None):
         beta = d.number("beta", unit="s", minimum=0.0)
         d.finish()
         return RayleighDamping(alpha, beta)
+    d.allow("alpha", "beta", "ratio", "frequencies")
     d.finish()
     raise d.error(None, "expected alpha and beta (Rayleigh), or ratio (with optional frequencies)")
 
@@ -138,6 +145,7 @@ def _parse_bridge(top: Table) -> Bridge:
     mass = b.number("mass", unit="kg/m", positive=True)
     bridge_type = b.string("bridge_type", None, choices=BRIDGE_TYPES)
     element_length = b.number("element_length", None, unit="m", positive=True)
+    area = b.number("A", None, unit="m^2", positive=True)
     sup_raw = b.raw("support_stiffness", None)
     support: tuple = ()
     if sup_raw is not None:
@@ -157,7 +165,7 @@ def _parse_bridge(top: Table) -> Bridge:
     damping = _parse_damping(b, spans, bridge_type)
     b.finish()
     try:
-        return Bridge(spans, E, I, mass, damping, support, element_length, bridge_type)
+        return Bridge(spans, E, I, mass, damping, support, element_length, bridge_type, area)
     except ValueError as exc:
         raise b.error(None, str(exc)) from None
 
@@ -173,6 +181,7 @@ def _parse_train(top: Table, base_dir: Path):
     has_name, has_file = t.has("name"), t.has("file")
     if has_name == has_file:
         raise t.error(None, "give exactly one of name (a library train, see `railbridge trains`) or file")
+    t.allow("name", "file")  # both are allowed keys, for the unknown-key message
     if has_name:
         name = t.string("name")
         try:
@@ -187,18 +196,55 @@ def _parse_train(top: Table, base_dir: Path):
     return train, model
 
 
-def _parse_track(top: Table) -> str:
+def _parse_track(top: Table) -> Track | None:
     t = top.sub("track")
     if t is None:
-        return "none"
+        return None
     model = t.string("model", "none", choices=tuple(TRACK_MODELS))
-    t.finish()
     if not TRACK_MODELS[model]:
         raise NotImplementedFeatureError(
-            f"track model {model!r} is not implemented in this version; use \"none\"",
-            key="track.model", source=t.source,
+            f"track model {model!r} is not implemented in this version", key="track.model", source=t.source,
         )
-    return model
+    if model == "none":
+        t.finish()
+        return None
+    params = {k: t.number(k, minimum=0.0) for k in TRACK_DEFAULTS[model] if t.has(k)}
+    rail_kw = {}
+    r = t.sub("rail")
+    if r is not None:
+        for k, unit in (("E", "Pa"), ("density", "kg/m^3"), ("I", "m^4"), ("A", "m^2")):
+            if r.has(k):
+                rail_kw[k] = r.number(k, unit=unit, positive=True)
+        r.finish()
+    rails = t.raw("rails", 2)
+    if rails not in (1, 2) or isinstance(rails, bool):
+        raise t.error("rails", f"expected 1 or 2 rails lumped into the plane model, got {rails!r}")
+    kw = {
+        "approach_length": t.number("approach_length", DEFAULT_APPROACH_LENGTH, unit="m", minimum=0.0),
+        "deck_mass_includes_track": _boolean(t, "deck_mass_includes_track", True),
+        "eccentricity": t.number("eccentricity", 0.0, unit="m", minimum=0.0),
+        "rail_element_length": t.number("rail_element_length", None, unit="m", positive=True),
+    }
+    per_rail_seat = _boolean(t, "per_rail_seat", False)
+    try:
+        t.finish()
+    except CaseError as exc:
+        other = sorted({k for m, p in TRACK_DEFAULTS.items() if m != model for k in p} - set(TRACK_DEFAULTS[model]))
+        if exc.key and exc.key.split(".")[-1] in other:
+            raise t.error(exc.key.split(".")[-1], f"is not a parameter of track model {model}; its parameters are "
+                          f"{', '.join(TRACK_DEFAULTS[model])}") from None
+        raise
+    try:
+        return Track.from_parameters(model, params, per_rail_seat=per_rail_seat, rail=Rail(rails=rails, **rail_kw), **kw)
+    except ValueError as exc:
+        raise t.error(None, str(exc)) from None
+
+
+def _boolean(t: Table, key: str, default: bool) -> bool:
+    v = t.raw(key, default)
+    if not isinstance(v, bool):
+        raise t.error(key, f"expected true or false, got {v!r}")
+    return v
 
 
 def _parse_analysis(top: Table) -> Analysis:
@@ -206,8 +252,9 @@ def _parse_analysis(top: Table) -> Analysis:
     integrator = a.string("integrator", "newmark", choices=INTEGRATOR_NAMES)
     params = {}
     for k in INTEGRATOR_PARAMETER_KEYS:
-        if a.has(k):
-            params[k] = a.number(k)
+        v = a.number(k, None)  # read even when absent, so finish() lists it as allowed
+        if v is not None:
+            params[k] = v
     dt = a.number("dt", unit="s", positive=True)
     speeds = parse_speeds(a.raw("speeds_kmh", required=True), a.error)
     free = a.number("free_vibration", 1.0, unit="s", minimum=0.0)
@@ -223,14 +270,22 @@ def _parse_analysis(top: Table) -> Analysis:
     return Analysis(integrator, params, dt, speeds, free, cutoff)
 
 
-def _parse_outputs(top: Table, bridge: Bridge) -> tuple[OutputPoint, ...]:
+def _parse_outputs(top: Table, bridge: Bridge, track: Track | None) -> tuple[OutputPoint, ...]:
     outs = []
     for o in top.tables("output"):
         name = o.string("name")
-        x = o.number("x", unit="m", minimum=0.0, maximum=bridge.length)
-        layer = o.string("layer", "deck", choices=("deck",))
+        x = o.number("x", unit="m")
+        layer = o.string("layer", "deck", choices=("deck", "rail", "sleeper", "ballast"))
         o.finish()
         outs.append(OutputPoint(name, x, layer))
+    probe = Case("probe", bridge, _PROBE_TRAIN, Analysis(), Case.midspan_outputs(bridge), track=track)
+    for i, p in enumerate(outs):
+        try:
+            lo, hi = probe.layer_extent(p.layer)
+        except ValueError as exc:
+            raise top.error(f"output[{i}].layer", str(exc)) from None
+        if not lo - 1e-9 <= p.x <= hi + 1e-9:
+            raise top.error(f"output[{i}].x", f"must lie on the {p.layer}, between {lo:g} and {hi:g} m; got {p.x:g} m")
     names = [p.name for p in outs]
     for i, n in enumerate(names):
         if n in names[:i]:
@@ -244,8 +299,8 @@ def parse_case(data: dict[str, Any], *, source: str | None = None, base_dir: str
     title = top.string("title", "untitled case")
     bridge = _parse_bridge(top)
     train, train_model = _parse_train(top, Path(base_dir))
-    track_model = _parse_track(top)
+    track = _parse_track(top)
     analysis = _parse_analysis(top)
-    outputs = _parse_outputs(top, bridge)
+    outputs = _parse_outputs(top, bridge, track)
     top.finish()
-    return Case(title, bridge, train, analysis, outputs, train_model, track_model)
+    return Case(title, bridge, train, analysis, outputs, train_model, track)

@@ -21,6 +21,7 @@ import numpy as np
 import xarray as xr
 
 from ..post.envelopes import ENVELOPE_COLUMNS, Envelope, envelope_of
+from ..post.spectral import amplitude_spectrum
 
 __all__ = [
     "atomic_path",
@@ -90,8 +91,10 @@ def read_envelope_csv(path: str | Path) -> Envelope:
 def histories_dataset(runs: Sequence, attrs: dict | None = None) -> xr.Dataset:
     """Histories of several runs in one dataset.
 
-    Dimensions ``(speed_kmh, time, point)``; runs shorter than the longest are padded with
-    NaN after their last step (``n_steps`` tells where each ends).  All runs share ``dt``.
+    Histories over ``(speed_kmh, time, point)``; runs shorter than the longest are padded with
+    NaN after their last step (``n_steps`` tells where each ends).  Amplitude spectra of the
+    filtered and raw accelerations over ``(speed_kmh, frequency, point)``.  All runs share
+    ``dt``.
     """
     if not runs:
         raise ValueError("no runs to write")
@@ -121,6 +124,15 @@ def histories_dataset(runs: Sequence, attrs: dict | None = None) -> xr.Dataset:
             "x": ("point", runs[0].x, {"units": "m", "long_name": "output position from the left end"}),
         },
     )
+    # amplitude spectra of the accelerations, on one frequency grid (records zero-padded to
+    # the longest one; each normalised by its own length)
+    for k in ("acceleration", "acceleration_raw"):
+        spec = np.stack([amplitude_spectrum(getattr(r, k), dt, n_fft=n)[1] for r in runs])
+        ds[f"spectrum_{k}"] = (
+            ("speed_kmh", "frequency", "point"), spec,
+            {"units": "m/s^2", "long_name": f"amplitude spectrum of {k.replace('_', ' ')}"},
+        )
+    ds = ds.assign_coords(frequency=("frequency", np.fft.rfftfreq(n, dt), {"units": "Hz"}))
     ds["n_steps"] = ("speed_kmh", np.array([r.n_steps for r in runs], dtype=np.int64))
     ds["t_last_axle_off"] = ("speed_kmh", [r.t_last_axle_off for r in runs], {"units": "s"})
     ds.attrs.update({"dt": dt, "cutoff_hz": runs[0].cutoff_hz, **(attrs or {})})

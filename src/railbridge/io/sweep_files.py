@@ -79,10 +79,17 @@ def model_summary(prepared: Prepared) -> dict:
         "resonance_speeds_kmh": (
             [{"order": i, "speed_kmh": v} for i, v in resonance_speeds_kmh(f[0], D, 0.0, 1e4)] if D else []
         ),
+        "mode_shapes": _mode_shapes(s),
         "lm71": [
             {"point": o.name, "x_m": o.x, "deflection_m": lm71_deflection(s, o.x).deflection} for o in case.outputs
         ],
     }
+
+
+def _mode_shapes(structure) -> dict:
+    x = np.linspace(0.0, float(structure.mesh.x[-1]), 201)
+    x, shapes = structure.mode_shapes(x)
+    return {"x_m": x.round(4).tolist(), "frequencies_hz": structure.frequencies.tolist(), "shapes": shapes.round(5).tolist()}
 
 
 class SweepWriter:

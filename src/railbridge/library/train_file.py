@@ -31,15 +31,15 @@ in this version (moving loads only). Axles from ``axles`` and ``groups`` are mer
 
 from __future__ import annotations
 
-import math
 import tomllib
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..errors import CaseError, NotImplementedFeatureError
+from ..errors import CaseError
 from ..model.train import Train
+from ..tables import Table, check_number
 
 __all__ = ["load_train_file", "train_from_dict"]
 
@@ -47,6 +47,12 @@ _TOP_KEYS = ("name", "description", "source", "axles", "groups")
 _AXLE_KEYS = ("x", "load")
 _GROUP_KEYS = ("label", "x0", "pitch", "count", "offsets", "load")
 _VEHICLE_KEYS = ("wheel_mass", "sprung_mass", "stiffness", "damping")
+#: message for each reserved vehicle key (see :meth:`Table.check_keys`)
+_NOT_IMPLEMENTED = {
+    key: f"vehicle data ('{key}') are not supported yet in this version: trains are modelled as "
+    f"moving loads only; remove {', '.join(_VEHICLE_KEYS)} from the axles"
+    for key in _VEHICLE_KEYS
+}
 
 
 def load_train_file(path: str | Path) -> Train:
@@ -105,25 +111,29 @@ def train_from_dict(data: dict[str, Any], *, source: str | None = None) -> Train
     """
     if not isinstance(data, dict):
         raise CaseError("a train description must be a table", source=source)
-    _check_keys(data, _TOP_KEYS, "", source)
-    name = _string(data, "name", "", source, required=True)
-    description = _string(data, "description", "", source)
-    train_source = _string(data, "source", "", source)
-    if "axles" not in data and "groups" not in data:
-        raise CaseError(
+    top = Table(data, "", source)
+    top.check_keys(_TOP_KEYS)
+    if not top.has("name"):
+        raise top.error("name", "missing key 'name'")
+    name = top.string("name")
+    if not name.strip():
+        raise top.error("name", "must not be empty")
+    description = top.string("description", "")
+    train_source = top.string("source", "")
+    if not top.has("axles") and not top.has("groups"):
+        raise top.error(
+            "axles",
             "missing key 'axles': give the axles as a list of {x = m behind the leading "
             "axle, load = N}",
-            key="axles",
-            source=source,
         )
 
     xs: list[float] = []
     loads: list[float] = []
     keys: list[str] = []  # key path of each axle, for messages
-    if "axles" in data:
-        _read_axles(data["axles"], source, xs, loads, keys)
-    if "groups" in data:
-        _read_groups(data["groups"], source, xs, loads, keys)
+    if top.has("axles"):
+        _read_axles(_tables(top, "axles"), xs, loads, keys)
+    if top.has("groups"):
+        _read_groups(_tables(top, "groups"), xs, loads, keys)
 
     i0 = min(range(len(xs)), key=xs.__getitem__)
     if xs[i0] != 0.0:
@@ -149,165 +159,86 @@ def train_from_dict(data: dict[str, Any], *, source: str | None = None) -> Train
 # --- pieces ---------------------------------------------------------------------------------
 
 
-def _join(prefix: str, key: str) -> str:
-    return f"{prefix}.{key}" if prefix else key
+def _required(t: Table, key: str, unit: str, **checks) -> float:
+    """A required number, with the train file's "missing key" message."""
+    if not t.has(key):
+        raise t.error(key, f"missing key '{key}' [{unit}]")
+    return t.number(key, unit=unit, **checks)
 
 
-def _check_keys(table: dict, allowed: tuple[str, ...], prefix: str, source, reserved=()):
-    for key in table:
-        if key in reserved:
-            raise NotImplementedFeatureError(
-                f"vehicle data ('{key}') are not supported yet in this version: trains are "
-                f"modelled as moving loads only; remove {', '.join(reserved)} from the axles",
-                key=_join(prefix, key),
-                source=source,
-            )
-        if key not in allowed:
-            raise CaseError(
-                f"unknown key '{key}'; allowed keys here: {', '.join(allowed)}",
-                key=_join(prefix, key),
-                source=source,
-            )
-
-
-def _string(table: dict, key: str, prefix: str, source, *, required: bool = False) -> str:
-    path = _join(prefix, key)
-    if key not in table:
-        if required:
-            raise CaseError(f"missing key '{key}'", key=path, source=source)
-        return ""
-    value = table[key]
-    if not isinstance(value, str):
-        raise CaseError(f"must be a string, got {value!r}", key=path, source=source)
-    if required and not value.strip():
-        raise CaseError("must not be empty", key=path, source=source)
-    return value
-
-
-def _number(value: Any, path: str, source, unit: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise CaseError(f"must be a number [{unit}], got {value!r}", key=path, source=source)
-    value = float(value)
-    if not math.isfinite(value):
-        raise CaseError(f"must be finite [{unit}], got {value!r}", key=path, source=source)
-    return value
-
-
-def _required(table: dict, key: str, prefix: str, source, unit: str) -> float:
-    path = _join(prefix, key)
-    if key not in table:
-        raise CaseError(f"missing key '{key}' [{unit}]", key=path, source=source)
-    return _number(table[key], path, source, unit)
-
-
-def _position(value: float, path: str, source) -> float:
+def _position(t: Table, key: str, value: float) -> float:
     if value < 0:
-        raise CaseError(
-            f"x must be >= 0 m (distance behind the leading axle), got {value:g}",
-            key=path,
-            source=source,
-        )
+        raise t.error(key, f"x must be >= 0 m (distance behind the leading axle), got {value:g}")
     return value
 
 
-def _load(value: float, path: str, source) -> float:
-    if value <= 0:
-        raise CaseError(f"axle load must be > 0 N, got {value:g}", key=path, source=source)
-    return value
-
-
-def _list_of_tables(value: Any, key: str, source, what: str) -> list[dict]:
+def _tables(top: Table, key: str) -> list[Table]:
+    """The non-empty list of tables ``key`` (a single table is refused, unlike Table.tables)."""
+    value = top.raw(key)
     if not isinstance(value, list):
-        raise CaseError(f"must be a list of {what}, got {value!r}", key=key, source=source)
+        raise top.error(key, f"must be a list of {key}, got {value!r}")
     if not value:
-        raise CaseError(f"is empty: give at least one {what[:-1]}", key=key, source=source)
+        raise top.error(key, f"is empty: give at least one {key[:-1]}")
     for i, item in enumerate(value):
         if not isinstance(item, dict):
-            raise CaseError(
+            raise top.error(
+                f"{key}[{i}]",
                 f"must be a table such as {{ x = 0.0, load = 195e3 }}, got {item!r}"
                 if key == "axles"
                 else f"must be a table, got {item!r}",
-                key=f"{key}[{i}]",
-                source=source,
             )
-    return value
+    return top.tables(key)
 
 
-def _read_axles(value, source, xs, loads, keys) -> None:
-    axles = _list_of_tables(value, "axles", source, "axles")
+def _read_axles(axles: list[Table], xs, loads, keys) -> None:
     previous = None
     for i, axle in enumerate(axles):
-        prefix = f"axles[{i}]"
-        _check_keys(axle, _AXLE_KEYS, prefix, source, reserved=_VEHICLE_KEYS)
-        x = _position(_required(axle, "x", prefix, source, "m"), f"{prefix}.x", source)
-        load = _load(_required(axle, "load", prefix, source, "N"), f"{prefix}.load", source)
+        axle.check_keys(_AXLE_KEYS, not_implemented=_NOT_IMPLEMENTED)
+        x = _position(axle, "x", _required(axle, "x", "m"))
+        load = _required(axle, "load", "N", positive=True)
         if previous is not None and x < previous:
-            raise CaseError(
+            raise axle.error(
+                "x",
                 f"axles must be listed in increasing x: x = {x:g} m comes after "
                 f"axles[{i - 1}].x = {previous:g} m",
-                key=f"{prefix}.x",
-                source=source,
             )
         previous = x
         xs.append(x)
         loads.append(load)
-        keys.append(f"{prefix}.x")
+        keys.append(f"{axle.path}.x")
 
 
-def _read_groups(value, source, xs, loads, keys) -> None:
-    groups = _list_of_tables(value, "groups", source, "groups")
-    for g, group in enumerate(groups):
-        prefix = f"groups[{g}]"
-        _check_keys(group, _GROUP_KEYS, prefix, source, reserved=_VEHICLE_KEYS)
-        _string(group, "label", prefix, source)
-        x0 = _number(group.get("x0", 0.0), f"{prefix}.x0", source, "m")
-        load = _load(_required(group, "load", prefix, source, "N"), f"{prefix}.load", source)
-        count = group.get("count", 1)
-        if isinstance(count, bool) or not isinstance(count, int) or count < 1:
-            raise CaseError(
-                f"must be an integer >= 1, got {count!r}", key=f"{prefix}.count", source=source
-            )
-        if "pitch" in group:
-            pitch = _number(group["pitch"], f"{prefix}.pitch", source, "m")
-            if pitch <= 0:
-                raise CaseError(
-                    f"must be > 0 m, got {pitch:g}", key=f"{prefix}.pitch", source=source
-                )
+def _read_groups(groups: list[Table], xs, loads, keys) -> None:
+    for group in groups:
+        prefix = group.path
+        group.check_keys(_GROUP_KEYS, not_implemented=_NOT_IMPLEMENTED)
+        group.string("label", "")
+        x0 = group.number("x0", 0.0, unit="m")
+        load = _required(group, "load", "N", positive=True)
+        count = group.integer("count", 1, minimum=1)
+        if group.has("pitch"):
+            pitch = group.number("pitch", unit="m", positive=True)
         elif count > 1:
-            raise CaseError(
-                f"missing key 'pitch' [m], needed because count = {count}",
-                key=f"{prefix}.pitch",
-                source=source,
-            )
+            raise group.error("pitch", f"missing key 'pitch' [m], needed because count = {count}")
         else:
             pitch = 0.0
-        if "offsets" not in group:
-            raise CaseError(
-                "missing key 'offsets' [m]", key=f"{prefix}.offsets", source=source
-            )
-        raw = group["offsets"]
+        if not group.has("offsets"):
+            raise group.error("offsets", "missing key 'offsets' [m]")
+        raw = group.raw("offsets")
         if not isinstance(raw, list) or not raw:
-            raise CaseError(
-                f"must be a non-empty list of numbers [m], got {raw!r}",
-                key=f"{prefix}.offsets",
-                source=source,
-            )
+            raise group.error("offsets", f"must be a non-empty list of numbers [m], got {raw!r}")
         offsets = []
         for j, item in enumerate(raw):
-            path = f"{prefix}.offsets[{j}]"
-            off = _number(item, path, source, "m")
+            key = f"offsets[{j}]"
+            off = check_number(item, group.error, key, unit="m")
             if offsets and off < offsets[-1]:
-                raise CaseError(
-                    f"offsets must not decrease: {off:g} m comes after {offsets[-1]:g} m",
-                    key=path,
-                    source=source,
-                )
+                raise group.error(key, f"offsets must not decrease: {off:g} m comes after {offsets[-1]:g} m")
             offsets.append(off)
         for k in range(count):
             for j, off in enumerate(offsets):
-                path = f"{prefix}.offsets[{j}]" if count == 1 else f"{prefix}.x0"
+                key = f"offsets[{j}]" if count == 1 else "x0"
                 # rounded to 1e-9 m to drop floating-point noise of x0 + k * pitch + off
-                x = _position(round(x0 + k * pitch + off, 9), path, source)
+                x = _position(group, key, round(x0 + k * pitch + off, 9))
                 xs.append(x)
                 loads.append(load)
-                keys.append(path)
+                keys.append(f"{prefix}.{key}")

@@ -35,12 +35,13 @@ class OutputPoint:
     x : float
         Position from the left end of the bridge [m].
     layer : str
-        Which structural layer; only ``"deck"`` exists without track.
+        Which structural layer: ``"deck"``; with a track also ``"rail"``, and
+        ``"sleeper"`` (Models II, III), ``"ballast"`` (Model III).
     """
 
     name: str
     x: float
-    layer: Literal["deck"] = "deck"
+    layer: Literal["deck", "rail", "sleeper", "ballast"] = "deck"
 
 
 @dataclass(frozen=True)

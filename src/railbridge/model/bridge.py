@@ -108,6 +108,9 @@ class Bridge:
         Target element length [m]; ``None`` = chosen from the shortest wavelength of interest.
     bridge_type : str or None
         EN 1991-2 Table 6.6 category, if given (used for default damping and reports).
+    A : float or None
+        Cross-section area [m^2] for the deck's axial stiffness E A (needed only when the
+        track's longitudinal springs load the deck axially); default mass / 2500 kg/m^3.
     """
 
     spans: tuple[float, ...]
@@ -118,6 +121,7 @@ class Bridge:
     support_stiffness: tuple[float | None, ...] = ()
     element_length: float | None = None
     bridge_type: str | None = None
+    A: float | None = None
 
     def __post_init__(self):
         spans = tuple(float(s) for s in self.spans)
@@ -137,6 +141,8 @@ class Bridge:
         object.__setattr__(self, "support_stiffness", sup)
         if self.element_length is not None and not (self.element_length > 0):
             raise ValueError(f"element_length must be > 0 m, got {self.element_length}")
+        if self.A is not None and not (math.isfinite(self.A) and self.A > 0):
+            raise ValueError(f"A must be > 0 m^2, got {self.A}")
         if self.bridge_type is not None and self.bridge_type not in BRIDGE_TYPES:
             raise ValueError(f"unknown bridge type {self.bridge_type!r}; expected one of {', '.join(BRIDGE_TYPES)}")
 

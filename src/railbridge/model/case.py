@@ -6,6 +6,7 @@ from dataclasses import dataclass, replace
 
 from .analysis import Analysis, OutputPoint
 from .bridge import Bridge
+from .track import Track
 from .train import Train
 
 __all__ = ["Case", "TRAIN_MODELS", "TRACK_MODELS"]
@@ -13,7 +14,7 @@ __all__ = ["Case", "TRAIN_MODELS", "TRACK_MODELS"]
 #: Train models of the case-file format, and whether this version implements them.
 TRAIN_MODELS = {"moving-loads": True, "sprung-mass": False}
 #: Track models of the case-file format, and whether this version implements them.
-TRACK_MODELS = {"none": True, "I": False, "II": False, "III": False}
+TRACK_MODELS = {"none": True, "I": True, "II": True, "III": True}
 
 
 @dataclass(frozen=True)
@@ -30,8 +31,8 @@ class Case:
         At least one; by default mid-span of every span.
     train_model : str
         ``"moving-loads"``.
-    track_model : str
-        ``"none"``.
+    track : Track or None
+        Ballasted track (Models I, II, III) or ``None``: the loads act on the deck.
     """
 
     title: str
@@ -40,7 +41,7 @@ class Case:
     analysis: Analysis
     outputs: tuple[OutputPoint, ...]
     train_model: str = "moving-loads"
-    track_model: str = "none"
+    track: Track | None = None
 
     def __post_init__(self):
         if not self.outputs:
@@ -49,8 +50,26 @@ class Case:
         if len(set(names)) != len(names):
             raise ValueError(f"output names must be unique, got {names}")
         for o in self.outputs:
-            if not (0.0 <= o.x <= self.bridge.length):
-                raise ValueError(f"output {o.name!r} at x = {o.x} m is outside the bridge [0, {self.bridge.length}] m")
+            lo, hi = self.layer_extent(o.layer)
+            if not (lo - 1e-9 <= o.x <= hi + 1e-9):
+                raise ValueError(f"output {o.name!r} at x = {o.x} m is outside the {o.layer} [{lo:g}, {hi:g}] m")
+
+    @property
+    def track_model(self) -> str:
+        """``"none"``, ``"I"``, ``"II"`` or ``"III"``."""
+        return "none" if self.track is None else self.track.model
+
+    def layer_extent(self, layer: str) -> tuple[float, float]:
+        """x range [m] where output points of ``layer`` may lie (approaches included)."""
+        L = self.bridge.length
+        if layer == "deck":
+            return 0.0, L
+        if self.track is None:
+            raise ValueError(f"layer {layer!r} needs a track model; without track only 'deck' exists")
+        if layer == "rail" or (layer == "sleeper" and self.track.model != "I") or (layer == "ballast" and self.track.model == "III"):
+            a = self.track.approach_length
+            return -a, L + a
+        raise ValueError(f"layer {layer!r} does not exist in track model {self.track.model}")
 
     def with_speeds(self, speeds_kmh) -> "Case":
         """The same case with other speeds [km/h]."""

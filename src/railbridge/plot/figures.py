@@ -122,9 +122,16 @@ def spectrum_figure(
     """
     fig = Figure(figsize=(8, 4.5), layout="constrained")
     ax = fig.subplots()
+    top = 0.0
     for label, f, a in series:
         m = f <= f_max
         ax.plot(f[m], a[m], lw=1, label=label)
+        top = max(top, float(np.nanmax(a[m])))
+    # logarithmic amplitudes: the 10-30 Hz content that track models filter is orders of
+    # magnitude below the first-mode peak
+    if top > 0:
+        ax.set_yscale("log")
+        ax.set_ylim(top * 1e-5, top * 2)
     if cutoff_hz is not None:
         ax.axvline(cutoff_hz, color="C3", ls="--", lw=1.2, label=f"cut-off {cutoff_hz:.0f} Hz")
     ax.set_xlabel("frequency [Hz]")
@@ -133,4 +140,33 @@ def spectrum_figure(
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title(title)
+    return fig
+
+
+def modes_figure(x: np.ndarray, shapes: np.ndarray, frequencies: np.ndarray, *, supports=(), n_modes: int = 4, title: str = "") -> Figure:
+    """The lowest mode shapes of the deck.
+
+    Parameters
+    ----------
+    x : float64 (n_x,)
+        [m].
+    shapes : float64 (n_modes, n_x)
+        Deflection, scaled to max |w| = 1.
+    frequencies : float64 (n_modes,)
+        [Hz].
+    supports : sequence of float
+        Support positions [m], marked.
+    """
+    n = min(n_modes, len(shapes))
+    fig = Figure(figsize=(8, 1.6 * n + 0.8), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(n, 1, sharex=True))
+    for k, ax in enumerate(axes):
+        ax.axhline(0, color="0.7", lw=0.8)
+        ax.plot(x, shapes[k], lw=1.5)
+        ax.plot(supports, np.zeros(len(supports)), "^", color="k", ms=7)
+        ax.set_ylabel(f"mode {k + 1}\n{frequencies[k]:.2f} Hz")
+        ax.set_ylim(-1.2, 1.2)
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("x [m]")
+    fig.suptitle(title or "Mode shapes (deflection, scaled to 1)")
     return fig

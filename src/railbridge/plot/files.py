@@ -8,8 +8,7 @@ import numpy as np
 
 from ..io.results import read_envelope_csv, read_histories, read_json
 from ..model.eurocode import ACCELERATION_LIMIT_BALLASTED
-from ..post.spectral import amplitude_spectrum
-from .figures import envelope_figure, history_figure, spectrum_figure
+from .figures import envelope_figure, history_figure, modes_figure, spectrum_figure
 
 __all__ = ["write_figures"]
 
@@ -23,7 +22,8 @@ def _save(fig, path: Path) -> Path:
 
 
 def write_figures(out: str | Path) -> list[Path]:
-    """Envelope (when several speeds), history and spectrum figures for every output point.
+    """Mode shapes, and envelope (when several speeds), history and spectrum figures for every
+    output point.
 
     The history and spectrum are drawn at the speed of the largest deflection.
 
@@ -41,6 +41,12 @@ def write_figures(out: str | Path) -> list[Path]:
     title = summary.get("title", "")
     reson = [(r["order"], r["speed_kmh"]) for r in summary.get("resonance_speeds_kmh", [])]
     written = []
+    ms = summary.get("mode_shapes")
+    if ms:
+        supports = [0.0, *np.cumsum(summary["bridge"]["spans_m"]).tolist()]
+        fig = modes_figure(np.array(ms["x_m"]), np.array(ms["shapes"]), np.array(ms["frequencies_hz"]),
+                           supports=supports, title=f"{title} — mode shapes")
+        written.append(_save(fig, fig_dir / "modes.png"))
     for point in env.points:
         cols = env.of_point(point)
         if cols["speed_kmh"].size > 1:
@@ -61,9 +67,16 @@ def write_figures(out: str | Path) -> list[Path]:
             title=f"{title} — {point} at {v:g} km/h", t_last_axle_off=float(ds["t_last_axle_off"].sel(speed_kmh=v)),
         )
         written.append(_save(fig, fig_dir / f"history_{point}.png"))
-        f, a = amplitude_spectrum(sel["acceleration_raw"].values[:n], float(ds.attrs["dt"]))
+        # spectra at the speed of the largest deflection and at the lowest speed (the study's
+        # Figs. 10 and 13 look at 140 km/h, where higher-mode content is most visible)
+        f = ds["frequency"].values
+        speeds = dict.fromkeys([v, float(cols["speed_kmh"][0])])
+        series = [
+            (f"unfiltered acceleration, {u:g} km/h", f, ds["spectrum_acceleration_raw"].sel(speed_kmh=u, point=point).values)
+            for u in speeds
+        ]
         fig = spectrum_figure(
-            [(f"unfiltered acceleration, {v:g} km/h", f, a)], cutoff_hz=float(ds.attrs["cutoff_hz"]),
+            series, cutoff_hz=float(ds.attrs["cutoff_hz"]),
             f_max=max(60.0, 1.5 * float(ds.attrs["cutoff_hz"])), title=f"{title} — spectrum at {point}",
         )
         written.append(_save(fig, fig_dir / f"spectrum_{point}.png"))

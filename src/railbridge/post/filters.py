@@ -7,14 +7,24 @@ import logging
 import numpy as np
 import scipy.signal
 
-__all__ = ["lowpass", "FILTER_ORDER"]
+__all__ = ["lowpass", "corner_frequency", "FILTER_ORDER", "PASSBAND_LOSS_DB"]
 
 log = logging.getLogger(__name__)
 
-#: Butterworth order of each pass.  Applied forward and backward (zero phase), so the
-#: magnitude response is |H|^2 of an order-4 filter: -6 dB at the cut-off, -48 dB/octave
-#: above it, flat (< 0.1 dB) below 0.7 f_c where the structural modes of interest lie.
-FILTER_ORDER = 4
+#: Butterworth order of each pass.  Applied forward and backward (zero phase), the magnitude
+#: response is |H|^2 = 1 / (1 + (f / f_b)^16).
+FILTER_ORDER = 8
+#: Attenuation allowed at the cut-off [dB].  EN 1990 A2 says frequencies *up to* the cut-off
+#: are to be included, so the filter's pass band must reach it: the Butterworth corner f_b is
+#: placed above f_c (f_b = 1.32 f_c) so that f_c itself loses only 0.1 dB; above, the
+#: response falls to -9 dB at 1.5 f_c and -57 dB at 2 f_c.
+PASSBAND_LOSS_DB = 0.1
+
+
+def corner_frequency(cutoff_hz: float) -> float:
+    """Butterworth corner [Hz] whose two-pass response is -PASSBAND_LOSS_DB at ``cutoff_hz``."""
+    g2 = 10.0 ** (-PASSBAND_LOSS_DB / 20.0)  # two-pass amplitude gain = single-pass |H|^2
+    return cutoff_hz / (1.0 / g2 - 1.0) ** (1.0 / (2 * FILTER_ORDER))
 
 
 def lowpass(signal: np.ndarray, dt: float, cutoff_hz: float) -> np.ndarray:
@@ -27,8 +37,9 @@ def lowpass(signal: np.ndarray, dt: float, cutoff_hz: float) -> np.ndarray:
     dt : float
         Sampling interval [s].
     cutoff_hz : float
-        Cut-off [Hz].  At or above the Nyquist frequency the signal holds nothing to remove
-        and is returned unchanged.
+        Highest frequency to keep [Hz] (pass band edge, see :data:`PASSBAND_LOSS_DB`).  When
+        the filter's corner reaches the Nyquist frequency the signal holds nothing to
+        remove and is returned unchanged.
 
     Returns
     -------
@@ -36,10 +47,11 @@ def lowpass(signal: np.ndarray, dt: float, cutoff_hz: float) -> np.ndarray:
     """
     signal = np.asarray(signal, dtype=float)
     nyquist = 0.5 / dt
-    if cutoff_hz >= nyquist:
-        log.warning("cut-off %.1f Hz is at or above the Nyquist frequency %.1f Hz: no filtering", cutoff_hz, nyquist)
+    fb = corner_frequency(cutoff_hz)
+    if fb >= 0.95 * nyquist:
+        log.warning("cut-off %.1f Hz is too close to the Nyquist frequency %.1f Hz: no filtering", cutoff_hz, nyquist)
         return signal.copy()
-    sos = scipy.signal.butter(FILTER_ORDER, cutoff_hz, btype="low", fs=1.0 / dt, output="sos")
+    sos = scipy.signal.butter(FILTER_ORDER, fb, btype="low", fs=1.0 / dt, output="sos")
     # padlen must be shorter than the record; very short records are returned unfiltered
     if signal.shape[0] <= 3 * (2 * sos.shape[0] + 1):
         return signal.copy()

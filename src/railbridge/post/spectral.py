@@ -7,10 +7,12 @@ import numpy as np
 __all__ = ["amplitude_spectrum"]
 
 
-def amplitude_spectrum(signal: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+def amplitude_spectrum(signal: np.ndarray, dt: float, n_fft: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """One-sided amplitude spectrum (rectangular window) along axis 0.
 
-    A sine of amplitude A at a bin frequency shows as A.
+    A sine of amplitude A at a bin frequency shows as A.  With ``n_fft`` larger than the
+    record, the record is zero-padded (a finer, interpolated frequency grid) and still
+    normalised by its own length, so amplitudes keep their meaning.
 
     Parameters
     ----------
@@ -18,6 +20,8 @@ def amplitude_spectrum(signal: np.ndarray, dt: float) -> tuple[np.ndarray, np.nd
         Sampled every ``dt`` [s].
     dt : float
         [s].
+    n_fft : int, optional
+        Transform length (>= record length); default the record length.
 
     Returns
     -------
@@ -28,8 +32,11 @@ def amplitude_spectrum(signal: np.ndarray, dt: float) -> tuple[np.ndarray, np.nd
     """
     signal = np.asarray(signal, dtype=float)
     n = signal.shape[0]
-    spec = np.abs(np.fft.rfft(signal, axis=0)) * (2.0 / n)
+    m = n if n_fft is None else int(n_fft)
+    if m < n:
+        raise ValueError(f"n_fft ({m}) must not be shorter than the record ({n})")
+    spec = np.abs(np.fft.rfft(signal, n=m, axis=0)) * (2.0 / n)
     spec[0] *= 0.5
-    if n % 2 == 0:
+    if m % 2 == 0:
         spec[-1] *= 0.5
-    return np.fft.rfftfreq(n, dt), spec
+    return np.fft.rfftfreq(m, dt), spec

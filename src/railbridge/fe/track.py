@@ -1,0 +1,305 @@
+"""Finite-element model of deck + ballasted track (Models I, II, III) with approaches.
+
+The rail runs continuously from the start of the left approach to the end of the right
+one; on the bridge its supports (continuous springs, or railpad-sleeper-ballast chains at
+every sleeper) rest on the deck, on the approaches on a rigid base.  The deck ends at its
+supports.  Point connections that do not fall on a deck node are distributed to the deck
+element's DOFs with its Hermite shape functions (work-consistent).
+
+All DOFs are numbered by station (their x coordinate), so every connection couples DOFs
+that are close in the numbering and M, C, K stay banded.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..model.bridge import Bridge
+from ..model.track import ContinuousSupport, DiscreteSupport, Track
+from .deck import DeckMesh, deck_blocks
+from .elements import beam_consistent_mass, beam_stiffness
+from .shape import locate
+
+__all__ = ["TrackAssembly", "assemble_track", "rail_nodes", "sleeper_positions"]
+
+log = logging.getLogger(__name__)
+
+_GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(4)  # exact for the degree-6 products
+
+
+@dataclass(frozen=True)
+class TrackAssembly:
+    """Blocks and numbering of the coupled deck-track model.
+
+    Attributes
+    ----------
+    n_dof : int
+    stiffness, mass, damping : list of (dofs, mats)
+        Element blocks in the final (station-ordered) numbering.  ``damping`` holds the
+        track dashpots only; the deck's Rayleigh damping is built from ``deck_stiffness`` and
+        ``deck_mass``.
+    deck_stiffness, deck_mass : list of (dofs, mats)
+        The deck's own blocks (for Rayleigh damping of the deck only).
+    deck_dofs : int64 (n_deck_nodes, 2)
+    rail_x : float64 (n_rail_nodes,)
+    rail_dofs : int64 (n_rail_nodes, 2)
+    sleeper_x : float64 (n_sleepers,)
+    sleeper_dofs, ballast_dofs : int64 (n_sleepers,)
+        -1 where the layer does not exist.
+    deck_mass_per_m : float
+        Mass per metre given to the deck beam [kg/m].
+    """
+
+    n_dof: int
+    stiffness: list
+    mass: list
+    damping: list
+    deck_stiffness: list
+    deck_mass: list
+    deck_dofs: np.ndarray
+    rail_x: np.ndarray
+    rail_dofs: np.ndarray
+    sleeper_x: np.ndarray
+    sleeper_dofs: np.ndarray
+    ballast_dofs: np.ndarray
+    deck_mass_per_m: float
+
+
+def sleeper_positions(length: float, track: Track) -> np.ndarray:
+    """Sleeper x [m]: every ``d_s``, symmetric about mid-bridge, over bridge and approaches."""
+    d = track.support.d_s
+    mid = 0.5 * length
+    half = mid + track.approach_length
+    k = int(np.floor(half / d + 1e-9))
+    return mid + d * np.arange(-k, k + 1)
+
+
+def rail_nodes(deck_x: np.ndarray, track: Track) -> np.ndarray:
+    """Rail node x [m], no element longer than ``track.element_length``.
+
+    Model I: the rail nodes contain every deck node, so each rail element lies inside one
+    deck element and the rail-deck spring integrals are exact.  Models II/III: a node at every
+    sleeper (and at the rail ends, half a bay beyond the outer sleepers).
+    """
+    L = float(deck_x[-1])
+    h = track.element_length
+    if isinstance(track.support, DiscreteSupport):
+        xs = sleeper_positions(L, track)
+        d = track.support.d_s
+        breaks = np.concatenate([[xs[0] - 0.5 * d], xs, [xs[-1] + 0.5 * d]])
+    else:
+        a = track.approach_length
+        left = np.linspace(-a, 0.0, max(1, int(np.ceil(a / h - 1e-9))) + 1) if a > 0 else np.array([0.0])
+        right = L + (left[::-1] * -1.0)
+        breaks = np.unique(np.concatenate([left, deck_x, right]))
+    out = [breaks[:1]]
+    for x0, x1 in zip(breaks[:-1], breaks[1:]):
+        n = max(1, int(np.ceil((x1 - x0) / h - 1e-9)))
+        out.append(x0 + (x1 - x0) * np.arange(1, n + 1) / n)
+    return np.concatenate(out)
+
+
+def _hermite_row(x_nodes, dofs, s):
+    """(dofs(4), N(4), dN/dx(4)) of a Hermite line at s."""
+    e = locate(x_nodes, s)
+    h = x_nodes[e + 1] - x_nodes[e]
+    xi = (s - x_nodes[e]) / h
+    n = np.array([1 - 3 * xi**2 + 2 * xi**3, h * (xi - 2 * xi**2 + xi**3), 3 * xi**2 - 2 * xi**3, h * (xi**3 - xi**2)])
+    dn = np.array([(-6 * xi + 6 * xi**2) / h, 1 - 4 * xi + 3 * xi**2, (6 * xi - 6 * xi**2) / h, -2 * xi + 3 * xi**2])
+    d = np.array([dofs[e, 0], dofs[e, 1], dofs[e + 1, 0], dofs[e + 1, 1]])
+    return d, n, dn
+
+
+class _Blocks:
+    """Collects (dofs, matrix) blocks of varying size, grouped by size for assembly."""
+
+    def __init__(self):
+        self.items: dict[int, tuple[list, list]] = {}
+
+    def add(self, dofs, mat):
+        d, m = self.items.setdefault(len(dofs), ([], []))
+        d.append(np.asarray(dofs, dtype=np.int64))
+        m.append(np.asarray(mat, dtype=float))
+
+    def add_spring(self, dofs, coeffs, k):
+        """Spring of stiffness k on the relative displacement sum(coeffs * u[dofs])."""
+        c = np.asarray(coeffs, dtype=float)
+        self.add(dofs, k * np.outer(c, c))
+
+    def blocks(self, remap):
+        out = []
+        for d, m in self.items.values():
+            d = np.stack(d)
+            out.append((np.where(d >= 0, remap[np.clip(d, 0, None)], -1), np.stack(m)))
+        return out
+
+
+def assemble_track(bridge: Bridge, mesh: DeckMesh, track: Track) -> TrackAssembly:
+    """Number the DOFs of deck and track by station and build all element blocks."""
+    L = bridge.length
+    m_track = track.mass_per_metre
+    m_deck = bridge.mass - m_track if track.deck_mass_includes_track else bridge.mass
+    if m_deck <= 0:
+        raise ValueError(
+            f"the deck mass ({bridge.mass:g} kg/m) is smaller than the modelled track ({m_track:g} kg/m); "
+            "set deck_mass_includes_track = false"
+        )
+    longitudinal = isinstance(track.support, ContinuousSupport) and track.support.K_bh + track.support.C_bh > 0
+
+    # -- provisional numbering: station x and a tie-break order per DOF -----------------------
+    xs, order = [], []
+
+    def new(x, rank):
+        xs.append(x)
+        order.append(rank)
+        return len(xs) - 1
+
+    from dataclasses import replace
+
+    deck = deck_blocks(replace(bridge, mass=m_deck), mesh)
+    deck_dofs = deck.line_dofs.copy()
+    # re-issue the deck's DOFs through `new` so they carry their station
+    deck_map = np.empty(deck.n_dof, dtype=np.int64)
+    for i, x in enumerate(mesh.x):
+        for j in range(2):
+            if deck_dofs[i, j] >= 0:
+                deck_map[deck_dofs[i, j]] = new(x, 3)
+    deck_dofs = np.where(deck_dofs >= 0, deck_map[np.clip(deck_dofs, 0, None)], -1)
+
+    xr = rail_nodes(mesh.x, track)
+    # the rail continues beyond the model: its far ends are clamped (no DOFs)
+    last = xr.size - 1
+    rail_dofs = np.array(
+        [[-1, -1] if i in (0, last) else [new(x, 0), new(x, 0)] for i, x in enumerate(xr)], dtype=np.int64
+    )
+
+    K, M, C = _Blocks(), _Blocks(), _Blocks()
+    Kd, Md = _Blocks(), _Blocks()
+    for dofs, mats in deck.stiffness:
+        for d, m in zip(dofs, mats):
+            Kd.add(np.where(d >= 0, deck_map[np.clip(d, 0, None)], -1), m)
+    for dofs, mats in deck.mass:
+        for d, m in zip(dofs, mats):
+            Md.add(np.where(d >= 0, deck_map[np.clip(d, 0, None)], -1), m)
+
+    # rail beam
+    hr = np.diff(xr)
+    rel = np.column_stack([rail_dofs[:-1, 0], rail_dofs[:-1, 1], rail_dofs[1:, 0], rail_dofs[1:, 1]])
+    for d, k, m in zip(rel, beam_stiffness(track.rail.EI, hr), beam_consistent_mass(track.rail.mass, hr)):
+        K.add(d, k)
+        M.add(d, m)
+
+    s = track.support
+    n_sl = 0
+    x_sl = np.zeros(0)
+    sl_dofs = np.zeros(0, dtype=np.int64)
+    bl_dofs = np.zeros(0, dtype=np.int64)
+    if isinstance(s, ContinuousSupport):
+        deck_u = rail_u = None
+        if longitudinal:
+            # axial DOFs: deck fixed at its left support (pinned), free at the others
+            # (rollers); the rail's far ends fixed like its bending DOFs
+            pin = mesh.support_nodes[0]
+            deck_u = np.array([-1 if i == pin else new(x, 3) for i, x in enumerate(mesh.x)], dtype=np.int64)
+            rail_u = np.array([-1 if i in (0, last) else new(x, 0) for i, x in enumerate(xr)], dtype=np.int64)
+            EAd = bridge.E * _deck_area(bridge)
+            hd = np.diff(mesh.x)
+            for e in range(mesh.x.size - 1):
+                d = [deck_u[e], deck_u[e + 1]]
+                Kd.add(d, EAd / hd[e] * np.array([[1, -1], [-1, 1]]))
+                Md.add(d, m_deck * hd[e] / 6 * np.array([[2, 1], [1, 2]]))
+            for e in range(xr.size - 1):
+                d = [rail_u[e], rail_u[e + 1]]
+                K.add(d, track.rail.EA / hr[e] * np.array([[1, -1], [-1, 1]]))
+                M.add(d, track.rail.mass * hr[e] / 6 * np.array([[2, 1], [1, 2]]))
+        for e in range(xr.size - 1):
+            x0, h = xr[e], hr[e]
+            on_bridge = x0 >= -1e-9 and x0 + h <= L + 1e-9
+            for g, wg in zip(_GAUSS_X, _GAUSS_W):
+                xg = x0 + 0.5 * h * (g + 1)
+                wq = 0.5 * h * wg
+                dr, nr, _ = _hermite_row(xr, rail_dofs, xg)
+                if on_bridge:
+                    dd, nd, dnd = _hermite_row(mesh.x, deck_dofs, xg)
+                    dofs, coef = np.concatenate([dr, dd]), np.concatenate([nr, -nd])
+                else:
+                    dofs, coef = dr, nr
+                K.add_spring(dofs, coef, s.K_bv * wq)
+                C.add_spring(dofs, coef, s.C_bv * wq)
+                if longitudinal:
+                    xi = (xg - x0) / h
+                    ur = [rail_u[e], rail_u[e + 1]]
+                    cr = [1 - xi, xi]
+                    if on_bridge:
+                        ed = locate(mesh.x, xg)
+                        xid = (xg - mesh.x[ed]) / (mesh.x[ed + 1] - mesh.x[ed])
+                        # deck top-surface axial displacement: u + e * dw/dx (w down, x along)
+                        dofs = np.concatenate([ur, [deck_u[ed], deck_u[ed + 1]], dd])
+                        coef = np.concatenate([cr, [-(1 - xid), -xid], -track.eccentricity * dnd])
+                    else:
+                        dofs, coef = np.array(ur), np.array(cr)
+                    K.add_spring(dofs, coef, s.K_bh * wq)
+                    C.add_spring(dofs, coef, s.C_bh * wq)
+    else:
+        x_sl = sleeper_positions(L, track)
+        n_sl = x_sl.size
+        sl_dofs = np.array([new(x, 1) for x in x_sl], dtype=np.int64)
+        bl_dofs = (
+            np.array([new(x, 2) for x in x_sl], dtype=np.int64) if s.has_ballast_mass else -np.ones(n_sl, dtype=np.int64)
+        )
+        for i, x in enumerate(x_sl):
+            dr, nr, _ = _hermite_row(xr, rail_dofs, x)
+            K.add_spring(np.append(dr, sl_dofs[i]), np.append(nr, -1.0), s.K_rp)
+            C.add_spring(np.append(dr, sl_dofs[i]), np.append(nr, -1.0), s.C_rp)
+            M.add([sl_dofs[i]], [[s.M_s]])
+            on_bridge = 0.0 <= x <= L
+            if on_bridge:
+                dd, nd, _ = _hermite_row(mesh.x, deck_dofs, x)
+            top = sl_dofs[i]
+            if s.has_ballast_mass:
+                K.add_spring([sl_dofs[i], bl_dofs[i]], [1.0, -1.0], s.K_b)
+                C.add_spring([sl_dofs[i], bl_dofs[i]], [1.0, -1.0], s.C_b)
+                M.add([bl_dofs[i]], [[s.M_b]])
+                top, kb, cb = bl_dofs[i], s.K_bb, s.C_bb
+            else:
+                kb, cb = s.K_b, s.C_b
+            if on_bridge:
+                K.add_spring(np.append(top, dd), np.append(1.0, -nd), kb)
+                C.add_spring(np.append(top, dd), np.append(1.0, -nd), cb)
+            else:
+                K.add_spring([top], [1.0], kb)
+                C.add_spring([top], [1.0], cb)
+
+    # -- final numbering by station ------------------------------------------------------------
+    xs_a, order_a = np.asarray(xs), np.asarray(order)
+    perm = np.lexsort((np.arange(xs_a.size), order_a, np.round(xs_a, 9)))
+    remap = np.empty(perm.size, dtype=np.int64)
+    remap[perm] = np.arange(perm.size)
+
+    def rm(a):
+        a = np.asarray(a)
+        return np.where(a >= 0, remap[np.clip(a, 0, None)], -1)
+
+    return TrackAssembly(
+        n_dof=int(perm.size),
+        stiffness=K.blocks(remap) + Kd.blocks(remap),
+        mass=M.blocks(remap) + Md.blocks(remap),
+        damping=C.blocks(remap),
+        deck_stiffness=Kd.blocks(remap),
+        deck_mass=Md.blocks(remap),
+        deck_dofs=rm(deck_dofs),
+        rail_x=xr,
+        rail_dofs=rm(rail_dofs),
+        sleeper_x=x_sl,
+        sleeper_dofs=rm(sl_dofs),
+        ballast_dofs=rm(bl_dofs),
+        deck_mass_per_m=float(m_deck),
+    )
+
+
+def _deck_area(bridge: Bridge) -> float:
+    """Deck cross-section for its axial stiffness [m^2]: given, or mass / 2500 kg/m^3."""
+    return bridge.A if getattr(bridge, "A", None) else bridge.mass / 2500.0
