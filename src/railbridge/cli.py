@@ -7,6 +7,7 @@ the library.  Exit codes: 0 success, 1 failure of the computation, 2 bad input.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import logging
 import sys
 import time
@@ -17,6 +18,7 @@ from . import __version__, library
 from .errors import CaseError, RailbridgeError, UnstableStepError
 from .io.case_file import load_case, parse_speeds
 from .io.sweep_files import SweepWriter, model_summary
+from .fe.structure import build_structure
 from .solve import prepare
 from .sweep import sweep
 
@@ -110,6 +112,26 @@ def cmd_plot(args) -> int:
     return EXIT_OK
 
 
+def cmd_compare(args) -> int:
+    from .plot.files import write_comparison
+
+    for d in args.dirs:
+        for name in ("summary.json", "envelope.csv", "histories.nc"):
+            if not (Path(d) / name).is_file():
+                raise CaseError(f"{d} holds no complete results ({name} missing); run `railbridge sweep` first")
+    try:
+        rows = write_comparison(args.dirs, args.out, speed_kmh=args.speed_kmh, point=args.point,
+                                band=(args.band_hz[0], args.band_hz[1]))
+    except (ValueError, KeyError) as exc:
+        raise CaseError(str(exc).strip("'\"")) from None
+    lo, hi = args.band_hz
+    print(f"{rows[0]['point']} at {rows[0]['speed_kmh']:g} km/h, RMS of the unfiltered acceleration in {lo:g}-{hi:g} Hz:")
+    for r in rows:
+        print(f"  {r['label']}: {r['band_rms_ms2']:.4g} m/s² ({100 * r['ratio_to_first']:.1f} % of the first)")
+    print(args.out)
+    return EXIT_OK
+
+
 def cmd_info(args) -> int:
     case = load_case(args.case)
     info = model_summary(_prepare(case, args.case))
@@ -127,6 +149,19 @@ def cmd_info(args) -> int:
     print(f"  train {t['name']}: {t['n_axles']} axles, {t['length_m']:.2f} m, {t['total_load_kN']:.0f} kN")
     for r in info["resonance_speeds_kmh"]:
         print(f"  resonance v_{r['order']} = f1 D / {r['order']} = {r['speed_kmh']:.1f} km/h (D = {t['characteristic_length_m']} m)")
+    if case.track is not None:
+        # the two readings of the deck mass (track.md: superimposed dead load or not)
+        D = t["characteristic_length_m"]
+        for includes in (True, False):
+            tr = dataclasses.replace(case.track, deck_mass_includes_track=includes)
+            s = build_structure(case.bridge, tr, cutoff_hz=case.analysis.cutoff_frequency)
+            v = f", v_1 = {3.6 * s.frequencies[0] * D:.1f} km/h" if D else ""
+            mark = "  <- this case" if includes == case.track.deck_mass_includes_track else ""
+            print(f"  deck_mass_includes_track = {str(includes).lower()}: deck {s.deck_mass_per_m:.0f} kg/m, "
+                  f"f1 = {s.frequencies[0]:.4f} Hz{v}{mark}")
+        tk = info["track"]
+        print(f"  track model {tk['model']}: {tk['track_mass_kg_per_m']:.1f} kg/m, approaches {tk['approach_length_m']:g} m, "
+              f"rail elements {tk['rail_element_length_m']:g} m")
     a = info["analysis"]
     crit = "unconditionally stable" if a["critical_dt_s"] is None else f"critical dt {a['critical_dt_s']:.3g} s"
     print(f"  {a['integrator']} {a['integrator_parameters']}, dt = {a['dt_s']:g} s ({crit})")
@@ -193,6 +228,15 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("dir", help="output folder of run/sweep")
     pl.set_defaults(func=cmd_plot)
 
+    c = sub.add_parser("compare", help="spectra and envelopes of several output folders on one figure")
+    c.add_argument("dirs", nargs="+", help="output folders of run/sweep (e.g. without and with track)")
+    c.add_argument("--out", required=True, help="PNG file to write")
+    c.add_argument("--speed-kmh", type=float, help="speed of the spectra (default: lowest common speed)")
+    c.add_argument("--point", help="output point (default: the first)")
+    c.add_argument("--band-hz", type=float, nargs=2, default=(10.0, 30.0), metavar=("LO", "HI"),
+                   help="band whose RMS content is reported (default 10 30)")
+    c.set_defaults(func=cmd_compare)
+
     i = sub.add_parser("info", help="model summary: mesh, frequencies, damping, LM71 deflection")
     i.add_argument("case", help="case file (TOML)")
     i.set_defaults(func=cmd_info)
@@ -220,6 +264,9 @@ def main(argv=None) -> int:
     except FloatingPointError as exc:
         print(f"railbridge: computation failed: {exc}", file=sys.stderr)
         return EXIT_FAILURE
+    except BrokenPipeError:  # output piped into e.g. `head`: not an error of ours
+        sys.stderr.close()
+        return EXIT_OK
 
 
 if __name__ == "__main__":  # pragma: no cover

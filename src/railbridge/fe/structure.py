@@ -60,6 +60,8 @@ class Structure:
         ``{"sleeper": (x, dofs), "ballast": (x, dofs)}`` for the discrete track layers.
     deck_mass_per_m : float
         Mass per metre of the deck beam as modelled [kg/m].
+    bridge : Bridge or None
+        The description this model was built from.
     """
 
     system: LinearSystem
@@ -75,6 +77,7 @@ class Structure:
     track: Track | None = None
     point_layers: dict = field(default_factory=dict)
     deck_mass_per_m: float = 0.0
+    bridge: Bridge | None = None
 
     @property
     def n_dof(self) -> int:
@@ -241,4 +244,5 @@ def build_structure(bridge: Bridge, track: Track | None = None, *, cutoff_hz: fl
         track=track,
         point_layers=point_layers,
         deck_mass_per_m=float(deck_mass),
+        bridge=bridge,
     )

@@ -67,7 +67,7 @@ def model_summary(prepared: Prepared) -> dict:
             "total_load_kN": case.train.total_load / 1e3,
             "characteristic_length_m": D,
         },
-        "track": {"model": case.track_model},
+        "track": _track_summary(case, s),
         "analysis": {
             "integrator": prepared.integrator.name,
             "integrator_parameters": dataclasses.asdict(prepared.integrator),
@@ -80,9 +80,42 @@ def model_summary(prepared: Prepared) -> dict:
             [{"order": i, "speed_kmh": v} for i, v in resonance_speeds_kmh(f[0], D, 0.0, 1e4)] if D else []
         ),
         "mode_shapes": _mode_shapes(s),
+        "geometry": _geometry(s),
         "lm71": [
-            {"point": o.name, "x_m": o.x, "deflection_m": lm71_deflection(s, o.x).deflection} for o in case.outputs
+            {"point": o.name, "x_m": o.x, "deflection_m": lm71_deflection(s, o.x).deflection}
+            for o in case.outputs
+            if o.layer == "deck"
         ],
+    }
+
+
+def _geometry(structure) -> dict:
+    """What the model schematic needs."""
+    t = structure.track
+    return {
+        "track_model": "none" if t is None else t.model,
+        "deck_x": structure.mesh.x.round(6).tolist(),
+        "supports": structure.mesh.x[structure.mesh.support_nodes].tolist(),
+        "rail_x": [float(structure.running_x[0]), float(structure.running_x[-1])],
+        "sleepers": structure.point_layers["sleeper"][0].round(6).tolist() if "sleeper" in structure.point_layers else [],
+        "approach_length": 0.0 if t is None else t.approach_length,
+    }
+
+
+def _track_summary(case, structure) -> dict:
+    t = case.track
+    if t is None:
+        return {"model": "none"}
+    return {
+        "model": t.model,
+        "parameters": dataclasses.asdict(t.support),
+        "rail": {**dataclasses.asdict(t.rail), "EI_Nm2": t.rail.EI, "EA_N": t.rail.EA, "mass_kg_per_m": t.rail.mass},
+        "approach_length_m": t.approach_length,
+        "rail_element_length_m": t.element_length,
+        "track_mass_kg_per_m": t.mass_per_metre,
+        "deck_mass_includes_track": t.deck_mass_includes_track,
+        "deck_mass_as_modelled_kg_per_m": structure.deck_mass_per_m,
+        "eccentricity_m": t.eccentricity,
     }
 
 

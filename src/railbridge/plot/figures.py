@@ -170,3 +170,127 @@ def modes_figure(x: np.ndarray, shapes: np.ndarray, frequencies: np.ndarray, *, 
     axes[-1].set_xlabel("x [m]")
     fig.suptitle(title or "Mode shapes (deflection, scaled to 1)")
     return fig
+
+
+def _spring(ax, x, y0, y1, color="0.35", lw=0.7):
+    """A small zig-zag spring from y0 to y1 at x."""
+    n = 6
+    ys = np.linspace(y0, y1, 2 * n + 3)
+    xs = np.full_like(ys, x)
+    amp = 0.12 * abs(y1 - y0)
+    xs[2:-2] += amp * np.where(np.arange(2 * n - 1) % 2 == 0, 1, -1)
+    ax.plot(xs, ys, color=color, lw=lw)
+
+
+def model_figure(geometry: dict, *, title: str = "") -> Figure:
+    """Schematic of the structural model: deck, supports and, with a track, rail, sleepers,
+    ballast, their spring-dampers and the approaches on rigid ground.
+
+    Parameters
+    ----------
+    geometry : dict
+        As in ``summary.json``: ``deck_x`` (node x), ``supports`` (x), ``track_model``
+        ("none", "I", "II", "III"), ``rail_x`` ([x_start, x_end]), ``sleepers`` (x),
+        ``approach_length`` [m].
+    """
+    model = geometry.get("track_model", "none")
+    deck_x = np.asarray(geometry["deck_x"])
+    supports = np.asarray(geometry["supports"])
+    L = float(deck_x[-1])
+    fig = Figure(figsize=(11, 3.6 if model != "none" else 2.4), layout="constrained")
+    ax = fig.subplots()
+    y_deck = 0.0
+    ax.plot([0, L], [y_deck, y_deck], color="C0", lw=4, solid_capstyle="butt", label="deck (beam elements)")
+    ax.plot(deck_x, np.full(deck_x.size, y_deck), "|", color="C0", ms=8)
+    ax.plot(supports, np.full(supports.size, y_deck - 0.25), "^", color="k", ms=10, label="supports")
+    levels = {"I": {"rail": 1.5}, "II": {"sleeper": 1.2, "rail": 2.2}, "III": {"ballast": 1.0, "sleeper": 1.9, "rail": 2.8}}
+    if model in levels:
+        lv = levels[model]
+        x0, x1 = geometry["rail_x"]
+        y_rail = lv["rail"]
+        ground = -0.6
+        ax.fill_between([x0, 0], ground - 0.15, ground, color="0.8", lw=0)
+        ax.fill_between([L, x1], ground - 0.15, ground, color="0.8", lw=0, label="rigid base (approaches)")
+        ax.plot([x0, x1], [y_rail, y_rail], color="C3", lw=2.5, label="rail (beam elements)")
+        base = lambda x: y_deck if 0.0 <= x <= L else ground  # noqa: E731
+        if model == "I":
+            for x in np.arange(x0, x1 + 1e-9, max((x1 - x0) / 120, 0.3)):
+                _spring(ax, x, base(x) + 0.05, y_rail - 0.05, lw=0.5)
+            ax.plot([], [], color="0.35", lw=0.7, label="continuous ballast springs-dampers (vertical + longitudinal)")
+        else:
+            sl = np.asarray(geometry["sleepers"])
+            for x in sl:
+                _spring(ax, x, lv["sleeper"] + 0.08, y_rail - 0.05, color="C2", lw=0.5)
+                bottom = lv.get("ballast", lv["sleeper"])
+                if "ballast" in lv:
+                    _spring(ax, x, bottom + 0.08, lv["sleeper"] - 0.08, color="0.35", lw=0.5)
+                _spring(ax, x, base(x) + 0.05, bottom - 0.08, color="0.35", lw=0.5)
+            ax.plot(sl, np.full(sl.size, lv["sleeper"]), "s", color="C1", ms=3.5, label="sleeper masses")
+            if "ballast" in lv:
+                ax.plot(sl, np.full(sl.size, lv["ballast"]), "o", color="C5", ms=3.5, label="ballast masses")
+            ax.plot([], [], color="C2", lw=0.7, label="railpads")
+            ax.plot([], [], color="0.35", lw=0.7, label="ballast spring-dampers")
+        ax.axvline(0.0, color="0.6", ls=":", lw=1)
+        ax.axvline(L, color="0.6", ls=":", lw=1)
+    ax.set_xlabel("x [m] (left end of the deck at 0, direction of travel →)")
+    ax.set_yticks([])
+    for side in ("left", "right", "top"):
+        ax.spines[side].set_visible(False)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.3), ncol=3, fontsize=8, frameon=False)
+    ax.set_title(title or f"Model: track {model}")
+    return fig
+
+
+def comparison_figure(
+    runs: Sequence[tuple[str, np.ndarray, np.ndarray]],
+    envelopes: Sequence[tuple[str, dict]] = (),
+    *,
+    cutoff_hz: float | None = None,
+    band: tuple[float, float] | None = (10.0, 30.0),
+    f_max: float = 60.0,
+    title: str = "",
+) -> Figure:
+    """Spectra of several runs on one axis, and their envelopes if given.
+
+    Parameters
+    ----------
+    runs : sequence of (label, frequencies [Hz], amplitude [m/s^2])
+    envelopes : sequence of (label, columns of one point)
+    band : (f_lo, f_hi) or None
+        Frequency band to shade (e.g. the 10-30 Hz range track models filter).
+    """
+    n_rows = 3 if envelopes else 1
+    fig = Figure(figsize=(8, 3.6 * n_rows), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(n_rows, 1))
+    ax = axes[0]
+    top = 0.0
+    for label, f, a in runs:
+        m = f <= f_max
+        ax.plot(f[m], a[m], lw=1, label=label)
+        top = max(top, float(np.nanmax(a[m])))
+    if top > 0:
+        ax.set_yscale("log")
+        ax.set_ylim(top * 1e-5, top * 2)
+    if band:
+        ax.axvspan(*band, color="0.9", zorder=0, label=f"{band[0]:g}–{band[1]:g} Hz")
+    if cutoff_hz:
+        ax.axvline(cutoff_hz, color="C3", ls="--", lw=1.2, label=f"cut-off {cutoff_hz:.0f} Hz")
+    ax.set_xlim(0, f_max)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("amplitude [m/s²]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title("amplitude spectrum of the unfiltered acceleration")
+    if envelopes:
+        for label, cols in envelopes:
+            axes[1].plot(cols["speed_kmh"], 1e3 * cols["max_displacement_m"], "o-", ms=3, label=label)
+            axes[2].plot(cols["speed_kmh"], cols["max_acceleration_ms2"], "o-", ms=3, label=label)
+        axes[1].set_ylabel("max. deflection [mm]")
+        axes[2].set_ylabel("max. acceleration [m/s²]")
+        axes[2].axhline(3.5, color="C3", ls="--", lw=1.2, label="EN 1990 A2 limit 3.5 m/s²")
+        for a_ in axes[1:]:
+            a_.set_xlabel("train speed [km/h]")
+            a_.grid(True, alpha=0.3)
+            a_.legend(fontsize=8)
+    fig.suptitle(title)
+    return fig

@@ -8,9 +8,10 @@ import numpy as np
 
 from ..io.results import read_envelope_csv, read_histories, read_json
 from ..model.eurocode import ACCELERATION_LIMIT_BALLASTED
-from .figures import envelope_figure, history_figure, modes_figure, spectrum_figure
+from ..post.spectral import amplitude_spectrum
+from .figures import comparison_figure, envelope_figure, history_figure, model_figure, modes_figure, spectrum_figure
 
-__all__ = ["write_figures"]
+__all__ = ["write_figures", "write_comparison"]
 
 
 def _save(fig, path: Path) -> Path:
@@ -41,6 +42,8 @@ def write_figures(out: str | Path) -> list[Path]:
     title = summary.get("title", "")
     reson = [(r["order"], r["speed_kmh"]) for r in summary.get("resonance_speeds_kmh", [])]
     written = []
+    if summary.get("geometry"):
+        written.append(_save(model_figure(summary["geometry"], title=f"{title} — model"), fig_dir / "model.png"))
     ms = summary.get("mode_shapes")
     if ms:
         supports = [0.0, *np.cumsum(summary["bridge"]["spans_m"]).tolist()]
@@ -81,3 +84,61 @@ def write_figures(out: str | Path) -> list[Path]:
         )
         written.append(_save(fig, fig_dir / f"spectrum_{point}.png"))
     return written
+
+
+def write_comparison(dirs, out_png, *, speed_kmh: float | None = None, point: str | None = None,
+                     band: tuple[float, float] = (10.0, 30.0)) -> list[dict]:
+    """One figure comparing several output folders: spectra at one speed, and envelopes.
+
+    Parameters
+    ----------
+    dirs : sequence of path
+        Output folders of ``railbridge run`` / ``sweep`` (same bridge, e.g. with and without
+        track).
+    out_png : path
+        Figure to write.
+    speed_kmh : float, optional
+        Speed of the spectra; default the lowest speed common to all folders.
+    point : str, optional
+        Output point; default the first of the first folder.
+    band : (f_lo, f_hi)
+        Band whose RMS content is reported [Hz].
+
+    Returns
+    -------
+    list of dict
+        Per folder: label, speed, point, band RMS [m/s^2] and its ratio to the first folder.
+    """
+    from ..post.spectral import band_rms
+
+    data = []
+    for d in map(Path, dirs):
+        s = read_json(d / "summary.json")
+        data.append((d, s, read_envelope_csv(d / "envelope.csv"), read_histories(d / "histories.nc")))
+    point = point or data[0][2].points[0]
+    common = set.intersection(*(set(ds["speed_kmh"].values.tolist()) for _, _, _, ds in data))
+    if speed_kmh is None:
+        if not common:
+            raise ValueError("the folders share no speed; give speed_kmh")
+        speed_kmh = min(common)
+    runs, envs, rows = [], [], []
+    for d, s, env, ds in data:
+        label = f"{s['title']} (track {s['track']['model']})"
+        if speed_kmh not in ds["speed_kmh"].values:
+            raise ValueError(f"{d} has no run at {speed_kmh:g} km/h")
+        n = int(ds["n_steps"].sel(speed_kmh=speed_kmh)) + 1
+        acc = ds["acceleration_raw"].sel(speed_kmh=speed_kmh, point=point).values[:n]
+        f, a = amplitude_spectrum(acc, float(ds.attrs["dt"]))
+        runs.append((label, f, a))
+        if env.of_point(point)["speed_kmh"].size > 1:
+            envs.append((label, env.of_point(point)))
+        rows.append({"folder": str(d), "label": label, "speed_kmh": speed_kmh, "point": point,
+                     "band_hz": list(band), "band_rms_ms2": float(band_rms(f, a, *band))})
+    for r in rows:
+        r["ratio_to_first"] = r["band_rms_ms2"] / rows[0]["band_rms_ms2"] if rows[0]["band_rms_ms2"] > 0 else float("nan")
+    fig = comparison_figure(runs, envs, cutoff_hz=float(data[0][3].attrs["cutoff_hz"]), band=band,
+                            title=f"{point} at {speed_kmh:g} km/h")
+    out_png = Path(out_png)
+    out_png.parent.mkdir(parents=True, exist_ok=True)
+    _save(fig, out_png)
+    return rows

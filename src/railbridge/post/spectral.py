@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["amplitude_spectrum"]
+__all__ = ["amplitude_spectrum", "band_rms"]
 
 
 def amplitude_spectrum(signal: np.ndarray, dt: float, n_fft: int | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -40,3 +40,18 @@ def amplitude_spectrum(signal: np.ndarray, dt: float, n_fft: int | None = None) 
     if m % 2 == 0:
         spec[-1] *= 0.5
     return np.fft.rfftfreq(m, dt), spec
+
+
+def band_rms(frequencies: np.ndarray, amplitude: np.ndarray, f_lo: float, f_hi: float) -> np.ndarray:
+    """RMS of the signal content between ``f_lo`` and ``f_hi`` [Hz] from its amplitude spectrum.
+
+    Each bin of amplitude A is a sinusoid of mean square A^2 / 2 (Parseval, for the one-sided
+    spectrum of :func:`amplitude_spectrum` without zero padding).
+
+    Returns
+    -------
+    ndarray
+        Shape of ``amplitude`` without its first axis; same unit as the signal.
+    """
+    m = (frequencies >= f_lo) & (frequencies <= f_hi)
+    return np.sqrt(0.5 * np.sum(np.asarray(amplitude)[m] ** 2, axis=0))
