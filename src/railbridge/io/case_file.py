@@ -14,16 +14,12 @@ from .. import library
 from ..errors import CaseError, NotImplementedFeatureError
 from ..model.analysis import Analysis, OutputPoint, speed_range
 from ..model.bridge import Bridge, RatioDamping, RayleighDamping
-from ..model.case import TRACK_MODELS, TRAIN_MODELS, Case
+from ..model.case import TRACK_MODELS, TRAIN_MODELS, Case, layer_extent
 from ..model.track import DEFAULT_APPROACH_LENGTH, TRACK_DEFAULTS, Rail, Track
-from ..model.train import Train
 from ..model.eurocode import BRIDGE_TYPES, code_damping_ratio
 from ..tables import Table, check_number
 
 __all__ = ["load_case", "parse_case", "read_toml", "parse_speeds"]
-
-# a one-axle train, only to ask a Case where output layers exist
-_PROBE_TRAIN = Train("probe", [0.0], [1.0])
 
 #: Integrator parameters accepted in [analysis]; which scheme owns which is checked by
 #: :func:`railbridge.integrate.make_integrator`.
@@ -278,10 +274,9 @@ def _parse_outputs(top: Table, bridge: Bridge, track: Track | None) -> tuple[Out
         layer = o.string("layer", "deck", choices=("deck", "rail", "sleeper", "ballast"))
         o.finish()
         outs.append(OutputPoint(name, x, layer))
-    probe = Case("probe", bridge, _PROBE_TRAIN, Analysis(), Case.midspan_outputs(bridge), track=track)
     for i, p in enumerate(outs):
         try:
-            lo, hi = probe.layer_extent(p.layer)
+            lo, hi = layer_extent(bridge, track, p.layer)
         except ValueError as exc:
             raise top.error(f"output[{i}].layer", str(exc)) from None
         if not lo - 1e-9 <= p.x <= hi + 1e-9:
@@ -303,4 +298,7 @@ def parse_case(data: dict[str, Any], *, source: str | None = None, base_dir: str
     analysis = _parse_analysis(top)
     outputs = _parse_outputs(top, bridge, track)
     top.finish()
-    return Case(title, bridge, train, analysis, outputs, train_model, track)
+    try:
+        return Case(title, bridge, train, analysis, outputs, train_model, track)
+    except ValueError as exc:
+        raise CaseError(str(exc), source=source) from None

@@ -9,7 +9,7 @@ from .bridge import Bridge
 from .track import Track
 from .train import Train
 
-__all__ = ["Case", "TRAIN_MODELS", "TRACK_MODELS"]
+__all__ = ["Case", "TRAIN_MODELS", "TRACK_MODELS", "layer_extent"]
 
 #: Train models of the case-file format, and whether this version implements them.
 TRAIN_MODELS = {"moving-loads": True, "sprung-mass": False}
@@ -49,6 +49,11 @@ class Case:
         names = [o.name for o in self.outputs]
         if len(set(names)) != len(names):
             raise ValueError(f"output names must be unique, got {names}")
+        if self.track is not None and self.track.deck_mass_includes_track and self.bridge.mass <= self.track.mass_per_metre:
+            raise ValueError(
+                f"the deck mass ({self.bridge.mass:g} kg/m) is smaller than the modelled track "
+                f"({self.track.mass_per_metre:g} kg/m) it is said to include; set deck_mass_includes_track = false"
+            )
         for o in self.outputs:
             lo, hi = self.layer_extent(o.layer)
             if not (lo - 1e-9 <= o.x <= hi + 1e-9):
@@ -61,15 +66,7 @@ class Case:
 
     def layer_extent(self, layer: str) -> tuple[float, float]:
         """x range [m] where output points of ``layer`` may lie (approaches included)."""
-        L = self.bridge.length
-        if layer == "deck":
-            return 0.0, L
-        if self.track is None:
-            raise ValueError(f"layer {layer!r} needs a track model; without track only 'deck' exists")
-        if layer == "rail" or (layer == "sleeper" and self.track.model != "I") or (layer == "ballast" and self.track.model == "III"):
-            a = self.track.approach_length
-            return -a, L + a
-        raise ValueError(f"layer {layer!r} does not exist in track model {self.track.model}")
+        return layer_extent(self.bridge, self.track, layer)
 
     def with_speeds(self, speeds_kmh) -> "Case":
         """The same case with other speeds [km/h]."""
@@ -84,3 +81,22 @@ class Case:
         return tuple(
             OutputPoint(f"span{i + 1}_mid", float(xs[i] + s / 2)) for i, s in enumerate(bridge.spans)
         )
+
+
+def layer_extent(bridge: Bridge, track: Track | None, layer: str) -> tuple[float, float]:
+    """x range [m] where ``layer`` exists: the deck between its end supports, track layers
+    over the bridge and both approaches.
+
+    Raises
+    ------
+    ValueError
+        If the layer does not exist in this model.
+    """
+    L = bridge.length
+    if layer == "deck":
+        return 0.0, L
+    if track is None:
+        raise ValueError(f"layer {layer!r} needs a track model; without track only 'deck' exists")
+    if layer == "rail" or (layer == "sleeper" and track.model != "I") or (layer == "ballast" and track.model == "III"):
+        return -track.approach_length, L + track.approach_length
+    raise ValueError(f"layer {layer!r} does not exist in track model {track.model}")
