@@ -103,6 +103,29 @@ def history_figure(
     return fig
 
 
+def _spectrum_axes(ax, series, *, cutoff_hz=None, f_max=60.0, band=None):
+    """Draw amplitude spectra on ``ax`` (log amplitudes, cut-off and band marked)."""
+    top = 0.0
+    for label, f, a in series:
+        m = f <= f_max
+        ax.plot(f[m], a[m], lw=1, label=label)
+        top = max(top, float(np.nanmax(a[m])))
+    # logarithmic amplitudes: the 10-30 Hz content that track models filter is orders of
+    # magnitude below the first-mode peak
+    if top > 0:
+        ax.set_yscale("log")
+        ax.set_ylim(top * 1e-5, top * 2)
+    if band:
+        ax.axvspan(*band, color="0.9", zorder=0, label=f"{band[0]:g}–{band[1]:g} Hz")
+    if cutoff_hz is not None:
+        ax.axvline(cutoff_hz, color="C3", ls="--", lw=1.2, label=f"cut-off {cutoff_hz:.0f} Hz")
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("amplitude [m/s²]")
+    ax.set_xlim(0, f_max)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+
+
 def spectrum_figure(
     series: Sequence[tuple[str, np.ndarray, np.ndarray]],
     *,
@@ -122,23 +145,7 @@ def spectrum_figure(
     """
     fig = Figure(figsize=(8, 4.5), layout="constrained")
     ax = fig.subplots()
-    top = 0.0
-    for label, f, a in series:
-        m = f <= f_max
-        ax.plot(f[m], a[m], lw=1, label=label)
-        top = max(top, float(np.nanmax(a[m])))
-    # logarithmic amplitudes: the 10-30 Hz content that track models filter is orders of
-    # magnitude below the first-mode peak
-    if top > 0:
-        ax.set_yscale("log")
-        ax.set_ylim(top * 1e-5, top * 2)
-    if cutoff_hz is not None:
-        ax.axvline(cutoff_hz, color="C3", ls="--", lw=1.2, label=f"cut-off {cutoff_hz:.0f} Hz")
-    ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel("amplitude [m/s²]")
-    ax.set_xlim(0, f_max)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    _spectrum_axes(ax, series, cutoff_hz=cutoff_hz, f_max=f_max)
     ax.set_title(title)
     return fig
 
@@ -263,23 +270,7 @@ def comparison_figure(
     fig = Figure(figsize=(8, 3.6 * n_rows), layout="constrained")
     axes = np.atleast_1d(fig.subplots(n_rows, 1))
     ax = axes[0]
-    top = 0.0
-    for label, f, a in runs:
-        m = f <= f_max
-        ax.plot(f[m], a[m], lw=1, label=label)
-        top = max(top, float(np.nanmax(a[m])))
-    if top > 0:
-        ax.set_yscale("log")
-        ax.set_ylim(top * 1e-5, top * 2)
-    if band:
-        ax.axvspan(*band, color="0.9", zorder=0, label=f"{band[0]:g}–{band[1]:g} Hz")
-    if cutoff_hz:
-        ax.axvline(cutoff_hz, color="C3", ls="--", lw=1.2, label=f"cut-off {cutoff_hz:.0f} Hz")
-    ax.set_xlim(0, f_max)
-    ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel("amplitude [m/s²]")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    _spectrum_axes(ax, runs, cutoff_hz=cutoff_hz, f_max=f_max, band=band)
     ax.set_title("amplitude spectrum of the unfiltered acceleration")
     if envelopes:
         for label, cols in envelopes:

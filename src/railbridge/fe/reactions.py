@@ -1,0 +1,199 @@
+"""Vertical forces the ground takes, recomputed from the components (not from the global K).
+
+:func:`vertical_reactions` rebuilds every force path to the ground from the description of
+the structure -- the deck's EI, its supports, the rail's EI, the track's spring constants,
+the mesh coordinates and the DOF maps of :class:`~railbridge.fe.structure.Structure` -- with
+its own beam-element shear formula, its own Hermite shape functions and its own quadrature.
+Nothing here reads the assembled matrices, so comparing the sum of the reactions with the
+applied load checks the assembly (a spring counted twice, a block on the wrong DOF, a lost
+connection all break the balance).
+
+Sign convention: ``w`` and loads positive downward (the project's convention, see
+:mod:`railbridge.fe.shape`); a reaction is **positive when the ground pushes up**, i.e. when
+it carries downward load.  Under static loads the reactions sum to the applied load.
+
+For a dynamic state ``u`` the values are the *elastic* forces of the ground connections
+(the part of the reaction proportional to displacement); the inertia and damping shares of
+the fixed DOFs are not included.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..model.track import ContinuousSupport, DiscreteSupport
+from .structure import Structure
+
+__all__ = ["vertical_reactions"]
+
+#: 4-point Gauss-Legendre: exact for the degree-6 products (cubic x cubic) of the springs.
+_GX, _GW = np.polynomial.legendre.leggauss(4)
+_TOL = 1e-9  # m, geometric tolerance of "on the bridge"
+
+
+def _element(line_x: np.ndarray, s: float) -> int:
+    """Element [x_e, x_e+1] holding s (the last node belongs to the last element)."""
+    e = int(np.searchsorted(line_x, s, side="right")) - 1
+    return min(max(e, 0), line_x.size - 2)
+
+
+def _shape(line_x: np.ndarray, line_dofs: np.ndarray, s: float):
+    """(element, dofs(4), N(4)) of the cubic Hermite interpolation of w at s."""
+    e = _element(line_x, s)
+    h = line_x[e + 1] - line_x[e]
+    xi = (s - line_x[e]) / h
+    n = np.array([1 - 3 * xi**2 + 2 * xi**3, h * (xi - 2 * xi**2 + xi**3), 3 * xi**2 - 2 * xi**3, h * (xi**3 - xi**2)])
+    d = np.array([line_dofs[e, 0], line_dofs[e, 1], line_dofs[e + 1, 0], line_dofs[e + 1, 1]])
+    return e, d, n
+
+
+def _value(u: np.ndarray, dofs: np.ndarray, n: np.ndarray) -> float:
+    """sum n_j u[dofs_j] over the free DOFs (fixed DOFs are zero)."""
+    free = dofs >= 0
+    return float(np.dot(n[free], u[dofs[free]]))
+
+
+def _nodal(u: np.ndarray, dofs) -> np.ndarray:
+    dofs = np.asarray(dofs)
+    return np.where(dofs >= 0, u[np.clip(dofs, 0, None)], 0.0)
+
+
+def _end_shear(EI: float, h: float, ue: np.ndarray, end: int) -> float:
+    """Force the beam element needs at its end ``end`` (0 = i, 1 = j) in the w direction,
+    (K_e u_e) of the w row, for u_e = (w_i, theta_i, w_j, theta_j), w down, theta = dw/dx."""
+    wi, ti, wj, tj = ue
+    f = EI / h**3 * (12.0 * (wi - wj) + 6.0 * h * (ti + tj))
+    return f if end == 0 else -f
+
+
+class _FixedNodes:
+    """Reactions at fixed ``w`` DOFs of one Hermite line: R = applied share - (K_full u)_w."""
+
+    def __init__(self, line_x, line_dofs, nodes, EI, u):
+        self.x, self.dofs, self.u = line_x, line_dofs, u
+        self.R = {int(i): 0.0 for i in nodes}
+        for i in self.R:
+            for e, end in ((i - 1, 1), (i, 0)):  # the element ending at i, the one starting at i
+                if 0 <= e < line_x.size - 1:
+                    ue = _nodal(u, [line_dofs[e, 0], line_dofs[e, 1], line_dofs[e + 1, 0], line_dofs[e + 1, 1]])
+                    self.R[i] -= _end_shear(EI, line_x[e + 1] - line_x[e], ue, end)
+
+    def add(self, s: float, force: float):
+        """A downward force ``force`` [N] applied to the line at ``s`` (consistently)."""
+        e, _, n = _shape(self.x, self.dofs, s)
+        for node, j in ((e, 0), (e + 1, 2)):
+            if node in self.R:
+                self.R[node] += force * n[j]
+
+
+def vertical_reactions(structure: Structure, u, positions=(), loads=()) -> dict[str, float]:
+    """Vertical forces [N] the ground takes, positive upward (carrying downward load).
+
+    Parameters
+    ----------
+    structure : Structure
+        From :func:`~railbridge.fe.structure.build_structure` (deck alone, or deck + track).
+    u : float64 (n_dof,)
+        Displacements [m, rad] of the free DOFs, e.g. from
+        :func:`~railbridge.fe.static.static_displacement`.
+    positions, loads : sequence of float, optional
+        The point loads [m], [N] (downward) on the running surface that produced ``u``.  They
+        are needed only for the share of a load standing on an element with a fixed DOF (a
+        deck element next to a rigid support without track; a rail end element), which goes
+        straight to that support and never enters ``u``.  Loads off the running surface are
+        ignored, as :func:`~railbridge.fe.static.static_displacement` ignores them.
+
+    Returns
+    -------
+    dict of str to float
+        ``deck_support_<j>`` for every support j of the deck (rigid: the shear of the deck
+        elements next to it plus the shares of the loads and track springs acting on those
+        elements at its fixed ``w``; elastic: ``k w``); with a track also ``rail_end_left``,
+        ``rail_end_right`` (the clamped far ends of the rail: end-element shear plus the
+        shares at the fixed ``w``) and ``approach_left``, ``approach_right`` (Model I:
+        ``int K_bv w_rail dx`` over the approach rail elements, Gauss quadrature; Models
+        II/III: ``K_b`` or ``K_bb`` times the displacement of the lowest mass of every
+        off-bridge sleeper).
+
+    Raises
+    ------
+    NotImplementedError
+        Model I with longitudinal springs and ``eccentricity > 0``: those springs then act on
+        the deck's ``w`` DOFs through the deck's axial DOFs, which ``Structure`` does not
+        expose.
+    """
+    u = np.asarray(u, dtype=float)
+    if u.shape != (structure.n_dof,):
+        raise ValueError(f"u must have shape ({structure.n_dof},), got {u.shape}")
+    positions = np.atleast_1d(np.asarray(positions, dtype=float))
+    loads = np.atleast_1d(np.asarray(loads, dtype=float))
+    if positions.shape != loads.shape:
+        raise ValueError("positions and loads must have the same length")
+    bridge, track, mesh = structure.bridge, structure.track, structure.mesh
+    if bridge is None:
+        raise ValueError("the structure does not carry its bridge description")
+    L = float(mesh.x[-1])
+    deck_x, deck_dofs = mesh.x, structure.deck_dofs
+    out: dict[str, float] = {}
+
+    rigid = [int(n) for n, k in zip(mesh.support_nodes, bridge.support_stiffness) if k is None]
+    deck = _FixedNodes(deck_x, deck_dofs, rigid, bridge.EI, u)
+    rx, rdofs = structure.running_x, structure.running_dofs
+    on_line = (positions >= rx[0]) & (positions <= rx[-1])
+
+    if track is None:
+        for s, p in zip(positions[on_line], loads[on_line]):
+            deck.add(float(s), float(p))
+    else:
+        ends = [i for i in (0, rx.size - 1) if rdofs[i, 0] < 0]
+        rail = _FixedNodes(rx, rdofs, ends, track.rail.EI, u)
+        for s, p in zip(positions[on_line], loads[on_line]):
+            rail.add(float(s), float(p))
+        ground = {"approach_left": 0.0, "approach_right": 0.0}
+        sup = track.support
+        if isinstance(sup, ContinuousSupport):
+            if track.eccentricity > 0 and sup.K_bh + sup.C_bh > 0:
+                raise NotImplementedError(
+                    "vertical reactions of Model I with eccentric longitudinal springs need the deck's axial DOFs"
+                )
+            for e in range(rx.size - 1):
+                x0, h = rx[e], rx[e + 1] - rx[e]
+                on_bridge = x0 >= -_TOL and x0 + h <= L + _TOL
+                for g, wg in zip(_GX, _GW):
+                    xg = x0 + 0.5 * h * (g + 1.0)
+                    kq = sup.K_bv * 0.5 * h * wg  # spring of this Gauss point [N/m]
+                    _, dr, nr = _shape(rx, rdofs, xg)
+                    wr = _value(u, dr, nr)
+                    if on_bridge:
+                        _, dd, nd = _shape(deck_x, deck_dofs, xg)
+                        f = kq * (wr - _value(u, dd, nd))  # compression: pushes rail up, deck down
+                        deck.add(xg, f)
+                        rail.add(xg, -f)
+                    else:
+                        f = kq * wr
+                        ground["approach_left" if x0 < 0.0 else "approach_right"] += f
+                        rail.add(xg, -f)
+        elif isinstance(sup, DiscreteSupport):
+            xs, sl = structure.point_layers["sleeper"]
+            top = structure.point_layers["ballast"][1] if sup.has_ballast_mass else sl
+            k_low = sup.K_bb if sup.has_ballast_mass else sup.K_b
+            for x, d_sl, d_top in zip(xs, sl, top):
+                x = float(x)
+                _, dr, nr = _shape(rx, rdofs, x)
+                rail.add(x, -sup.K_rp * (_value(u, dr, nr) - u[d_sl]))  # the pad pushes the rail up
+                if -_TOL <= x <= L + _TOL:
+                    _, dd, nd = _shape(deck_x, deck_dofs, x)
+                    deck.add(x, k_low * (u[d_top] - _value(u, dd, nd)))
+                else:
+                    ground["approach_left" if x < 0.0 else "approach_right"] += k_low * u[d_top]
+        else:  # pragma: no cover - Track validates its support
+            raise TypeError(f"unknown track support {type(sup).__name__}")
+
+    for j, (node, k) in enumerate(zip(mesh.support_nodes, bridge.support_stiffness)):
+        node = int(node)
+        out[f"deck_support_{j}"] = deck.R[node] if k is None else float(k) * float(u[deck_dofs[node, 0]])
+    if track is not None:
+        for i, name in ((0, "rail_end_left"), (rx.size - 1, "rail_end_right")):
+            out[name] = rail.R.get(i, 0.0)
+        out.update(ground)
+    return out
