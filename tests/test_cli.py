@@ -132,9 +132,24 @@ def test_version(capsys):
     assert capsys.readouterr().out == f"railbridge {railbridge.__version__}\n"
 
 
+BUNDLED = ["reference-viaduct", "reference-viaduct-track"]
+
+
 def test_example_list(capsys):
     assert main(["example"]) == 0
-    assert capsys.readouterr().out.split() == ["reference-viaduct"]
+    assert capsys.readouterr().out.split() == BUNDLED
+
+
+@pytest.mark.parametrize("name", BUNDLED)
+def test_every_bundled_example_runs(tmp_path, capsys, name):
+    """Each example is written, loads, and runs one speed to a finite, physical result."""
+    assert main(["example", name, "--out", str(tmp_path)]) == 0
+    out = tmp_path / "res"
+    assert main(["run", str(tmp_path / f"{name}.toml"), "--speed-kmh", "260", "--out", str(out), "--no-plots"]) == 0
+    rows = list(csv.DictReader(open(out / "envelope.csv")))
+    mid = next(r for r in rows if r["point"] == "midspan")
+    # at the ICE2 resonance the reference viaduct deflects 5-6 cm with or without track
+    assert 0.050 < float(mid["max_displacement_m"]) < 0.060
 
 
 def test_example_write(tmp_path, capsys):
