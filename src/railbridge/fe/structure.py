@@ -15,13 +15,14 @@ from ..integrate.base import LinearSystem
 from ..model.bridge import Bridge, RatioDamping, RayleighDamping
 from ..model.eurocode import acceleration_cutoff
 from ..model.track import Track
+from ..integrate.banded import band_to_sparse
 from .assembly import assemble_band, half_bandwidth
 from .deck import ELEMENTS_PER_WAVELENGTH, DeckMesh, deck_blocks, mesh_deck
 from .modal import Modes, bending_wavelength, eigenmodes
 from .shape import observation_matrix
 from .track import assemble_track
 
-__all__ = ["Structure", "build_structure", "default_element_length", "LAYERS"]
+__all__ = ["Structure", "build_structure", "default_element_length", "modal_damping_ratios", "LAYERS"]
 
 log = logging.getLogger(__name__)
 
@@ -171,15 +172,42 @@ def default_element_length(bridge: Bridge) -> float:
     return bending_wavelength(bridge.EI, bridge.mass, fc) / ELEMENTS_PER_WAVELENGTH
 
 
-def _rayleigh(damping, f1: float, fc: float) -> tuple[RayleighDamping, str]:
-    if isinstance(damping, RatioDamping):
-        fa, fb = damping.frequencies or (f1, fc)
-        r = damping.rayleigh(fa, fb)
-        return r, (
-            f"damping ratio {damping.ratio:.4g} ({damping.source}) matched at {fa:.3g} Hz and {fb:.3g} Hz: "
-            f"alpha = {r.alpha:.4g} 1/s, beta = {r.beta:.4g} s"
-        )
-    return damping, f"Rayleigh alpha = {damping.alpha:.4g} 1/s, beta = {damping.beta:.4g} s (given)"
+def _rayleigh(damping, modes: Modes, M_deck, K_deck, fc: float) -> tuple[RayleighDamping, str]:
+    """Deck Rayleigh coefficients, and a note of how they were obtained.
+
+    A ratio is matched on the modes of the *coupled* model: deck-only damping
+    ``alpha M_d + beta K_d`` gives mode i the ratio
+    ``zeta_i = (alpha mu_i / omega_i + beta kappa_i omega_i) / 2`` with ``mu_i``, ``kappa_i``
+    the shares of the mode's mass and stiffness that sit in the deck (both 1 without track).
+    The two conditions at ``f_a`` and ``f_b`` use the shares of the modes nearest to them, so
+    a track's mass and stiffness do not dilute the ratio the user asked for.
+    """
+    f = modes.frequencies
+    if not isinstance(damping, RatioDamping):
+        return damping, f"Rayleigh alpha = {damping.alpha:.4g} 1/s, beta = {damping.beta:.4g} s (given, deck only)"
+    fa, fb = damping.frequencies or (float(f[0]), fc)
+    phi = modes.vectors
+    w = 2 * np.pi * f
+    mu = np.einsum("ij,ij->j", phi, band_to_sparse(M_deck) @ phi)
+    kappa = np.einsum("ij,ij->j", phi, band_to_sparse(K_deck) @ phi) / np.where(w > 0, w * w, 1.0)
+    ia, ib = (int(np.argmin(np.abs(f - x))) for x in (fa, fb))
+    wa, wb = 2 * np.pi * fa, 2 * np.pi * fb
+    A = 0.5 * np.array([[mu[ia] / wa, kappa[ia] * wa], [mu[ib] / wb, kappa[ib] * wb]])
+    alpha, beta = np.linalg.solve(A, [damping.ratio, damping.ratio])
+    r = RayleighDamping(alpha=max(float(alpha), 0.0), beta=max(float(beta), 0.0))
+    return r, (
+        f"damping ratio {damping.ratio:.4g} ({damping.source}) matched at {fa:.3g} Hz and {fb:.3g} Hz: "
+        f"alpha = {r.alpha:.4g} 1/s, beta = {r.beta:.4g} s (deck only)"
+    )
+
+
+def modal_damping_ratios(system: LinearSystem, modes: Modes) -> np.ndarray:
+    """Damping ratio of each computed mode, phi^T C phi / (2 omega) for mass-normalised phi
+    (the whole C: deck Rayleigh damping and track dashpots)."""
+    phi = modes.vectors
+    w = 2 * np.pi * modes.frequencies
+    c = np.einsum("ij,ij->j", phi, band_to_sparse(system.damping) @ phi)
+    return c / (2 * np.where(w > 0, w, np.inf))
 
 
 def build_structure(bridge: Bridge, track: Track | None = None, *, cutoff_hz: float | None = None) -> Structure:
@@ -219,7 +247,7 @@ def build_structure(bridge: Bridge, track: Track | None = None, *, cutoff_hz: fl
     modes = eigenmodes(M, K, N_MODES)
     f = modes.frequencies
     fc = cutoff_hz if cutoff_hz is not None else acceleration_cutoff(f[0], f[min(2, f.size - 1)])
-    rayleigh, note = _rayleigh(bridge.damping, float(f[0]), fc)
+    rayleigh, note = _rayleigh(bridge.damping, modes, M_deck, K_deck, fc)
     # deck damping on the deck only; the track's damping comes from its dashpots
     C = rayleigh.alpha * M_deck + rayleigh.beta * K_deck
     if C_track is not None:

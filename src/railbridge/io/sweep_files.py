@@ -22,6 +22,7 @@ import numpy as np
 
 from .. import __version__
 from ..fe.static import lm71_deflection
+from ..fe.structure import modal_damping_ratios
 from ..post.envelopes import envelope_of, run_maxima
 from ..post.resonance import characteristic_length, resonance_speeds_kmh
 from ..solve import Prepared, RunResult
@@ -56,7 +57,7 @@ def model_summary(prepared: Prepared) -> dict:
             "damping": s.damping_note,
             "rayleigh_alpha_per_s": s.rayleigh.alpha,
             "rayleigh_beta_s": s.rayleigh.beta,
-            "damping_ratio_f1": float(s.rayleigh.ratio_at(f[0])),
+            "damping_ratio_f1": float(modal_damping_ratios(s.system, s.modes)[0]),
             "cutoff_hz": s.cutoff_hz,
         },
         "train": {
