@@ -157,8 +157,8 @@ def test_default_damping_from_bridge_type(write_case, bridge_type, spans, percen
     # matched at f1 and at the cut-off: both modes get exactly the ratio, modes between less
     s = build_structure(case.bridge)
     f1, fc = s.frequencies[0], s.cutoff_hz
-    assert s.rayleigh.ratio_at(f1) == pytest.approx(d.ratio, rel=1e-12)
-    assert s.rayleigh.ratio_at(fc) == pytest.approx(d.ratio, rel=1e-12)
+    assert s.rayleigh.ratio_at(f1) == pytest.approx(d.ratio, rel=1e-8)
+    assert s.rayleigh.ratio_at(fc) == pytest.approx(d.ratio, rel=1e-8)
     assert s.rayleigh.ratio_at(np.sqrt(f1 * fc)) < d.ratio
 
 
@@ -168,8 +168,10 @@ def test_damping_ratio_with_frequencies(write_case):
     case = load_case(write_case(data))
     assert case.bridge.damping == RatioDamping(0.02, (2.0, 30.0), source="case file")
     r = build_structure(case.bridge).rayleigh
-    assert r.ratio_at(2.0) == pytest.approx(0.02, rel=1e-12)
-    assert r.ratio_at(30.0) == pytest.approx(0.02, rel=1e-12)
+    # the fit uses the deck's modal mass/stiffness shares (1 without track) from an
+    # eigen-solution: exact to its round-off, 1e-8
+    assert r.ratio_at(2.0) == pytest.approx(0.02, rel=1e-8)
+    assert r.ratio_at(30.0) == pytest.approx(0.02, rel=1e-8)
 
 
 def test_damping_ratio_default_frequencies(write_case):
@@ -179,8 +181,8 @@ def test_damping_ratio_default_frequencies(write_case):
     case = load_case(write_case(data))
     assert case.bridge.damping.ratio == 0.015 and case.bridge.damping.frequencies is None
     s = build_structure(case.bridge)
-    assert s.rayleigh.ratio_at(s.frequencies[0]) == pytest.approx(0.015, rel=1e-12)
-    assert s.rayleigh.ratio_at(s.cutoff_hz) == pytest.approx(0.015, rel=1e-12)
+    assert s.rayleigh.ratio_at(s.frequencies[0]) == pytest.approx(0.015, rel=1e-8)
+    assert s.rayleigh.ratio_at(s.cutoff_hz) == pytest.approx(0.015, rel=1e-8)
 
 
 def test_damping_alpha_beta_wins_over_bridge_type(write_case):

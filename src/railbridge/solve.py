@@ -21,7 +21,7 @@ from .integrate.base import Integrator, MovingForces, Observation, State
 from .model.case import Case
 from .post.filters import lowpass
 
-__all__ = ["Prepared", "RunResult", "prepare", "run", "passage_duration", "entry_position"]
+__all__ = ["Prepared", "RunResult", "prepare", "run", "run_many", "passage_duration", "entry_position"]
 
 log = logging.getLogger(__name__)
 
@@ -131,21 +131,24 @@ def passage_duration(case: Case, speed_ms: float) -> tuple[float, float]:
     return off, off + case.analysis.free_vibration
 
 
-def run(case: Case, speed_kmh: float, prepared: Prepared | None = None) -> RunResult:
-    """Simulate one passage of the case's train at ``speed_kmh``.
+@dataclass(frozen=True)
+class _Passage:
+    """Loads, initial state and length of one passage (inputs of the integrator)."""
 
-    The leading axle enters the model at t = 0 (:func:`entry_position`) and the structure is at rest
-    (responses are about the static equilibrium of the unloaded bridge); the run ends
-    ``free_vibration`` seconds after the last axle has left.
-    """
+    speed_kmh: float
+    forces: MovingForces
+    state0: State
+    n_steps: int
+    t_last_axle_off: float
+
+
+def _passage(case: Case, p: Prepared, speed_kmh: float) -> _Passage:
     if not (math.isfinite(speed_kmh) and speed_kmh > 0):
         raise ValueError(f"speed must be > 0 km/h, got {speed_kmh}")
-    p = prepared or prepare(case)
     s = p.structure
-    a = case.analysis
     v = speed_kmh / 3.6
     t_off, t_end = passage_duration(case, v)
-    n_steps = int(math.ceil(t_end / a.dt - 1e-9))
+    n_steps = int(math.ceil(t_end / case.analysis.dt - 1e-9))
     forces = MovingForces(s.running_x, s.running_dofs, entry_position(case) - case.train.offsets, case.train.loads, v)
     # initial acceleration from equilibrium at t = 0 (zero unless an axle sits inside an element)
     f0 = np.zeros(s.n_dof)
@@ -153,25 +156,64 @@ def run(case: Case, speed_kmh: float, prepared: Prepared | None = None) -> RunRe
     if np.any(f0):
         cholesky_solve_inplace(factor(s.system.mass), f0)
     state0 = State(np.zeros(s.n_dof), np.zeros(s.n_dof), f0)
-    t0 = time.perf_counter()
-    hist = p.integrator.integrate(s.system, forces, state0, a.dt, n_steps, p.observation)
-    elapsed = time.perf_counter() - t0
+    return _Passage(float(speed_kmh), forces, state0, n_steps, t_off)
+
+
+def _result(case: Case, p: Prepared, passage: _Passage, hist, seconds: float) -> RunResult:
+    a = case.analysis
     if not (np.all(np.isfinite(hist.displacement)) and np.all(np.isfinite(hist.acceleration))):
         raise FloatingPointError(
-            f"the response at {speed_kmh:g} km/h is not finite: the integration diverged "
+            f"the response at {passage.speed_kmh:g} km/h is not finite: the integration diverged "
             f"({p.integrator.name}, dt = {a.dt:g} s)"
         )
-    acc = lowpass(hist.acceleration, a.dt, s.cutoff_hz)
     return RunResult(
-        speed_kmh=float(speed_kmh),
+        speed_kmh=passage.speed_kmh,
         dt=a.dt,
         t=hist.t,
         points=tuple(o.name for o in case.outputs),
         x=np.array([o.x for o in case.outputs]),
         displacement=hist.displacement,
-        acceleration=acc,
+        acceleration=lowpass(hist.acceleration, a.dt, p.structure.cutoff_hz),
         acceleration_raw=hist.acceleration,
-        cutoff_hz=s.cutoff_hz,
-        t_last_axle_off=t_off,
-        compute_seconds=elapsed,
+        cutoff_hz=p.structure.cutoff_hz,
+        t_last_axle_off=passage.t_last_axle_off,
+        compute_seconds=seconds,
     )
+
+
+def run(case: Case, speed_kmh: float, prepared: Prepared | None = None) -> RunResult:
+    """Simulate one passage of the case's train at ``speed_kmh``.
+
+    The leading axle enters the model at t = 0 (:func:`entry_position`) and the structure is
+    at rest (responses are about the static equilibrium of the unloaded bridge); the run
+    ends ``free_vibration`` seconds after the last axle has left the bridge.
+    """
+    p = prepared or prepare(case)
+    ps = _passage(case, p, speed_kmh)
+    t0 = time.perf_counter()
+    hist = p.integrator.integrate(p.structure.system, ps.forces, ps.state0, case.analysis.dt, ps.n_steps, p.observation)
+    return _result(case, p, ps, hist, time.perf_counter() - t0)
+
+
+def run_many(case: Case, speeds_kmh, prepared: Prepared | None = None) -> list[RunResult]:
+    """:func:`run` at several speeds [km/h] integrated together.
+
+    The speeds go through the integrator's batched path (``integrate_many``): lockstep
+    groups of up to 16 speeds share every pass over the factored matrices, which the
+    compiled loops vectorise across speeds.  Each result equals :func:`run`'s to rounding
+    (relative 1e-12 in displacement, 1e-9 in acceleration; tests/test_batch.py).  Pass speeds
+    sorted so that members of a group have similar durations.  ``compute_seconds`` of each
+    result is the group's time shared in proportion to the steps.
+    """
+    p = prepared or prepare(case)
+    passages = [_passage(case, p, v) for v in speeds_kmh]
+    if not passages:
+        return []
+    t0 = time.perf_counter()
+    hists = p.integrator.integrate_many(
+        p.structure.system, [q.forces for q in passages], [q.state0 for q in passages],
+        case.analysis.dt, [q.n_steps for q in passages], p.observation,
+    )
+    elapsed = time.perf_counter() - t0
+    total = sum(q.n_steps for q in passages) or 1
+    return [_result(case, p, q, h, elapsed * q.n_steps / total) for q, h in zip(passages, hists)]

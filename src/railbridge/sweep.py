@@ -1,8 +1,9 @@
 """Speed sweeps: run a case at every speed and collect the envelope.
 
-The set-up is shared by all speeds (:func:`railbridge.solve.prepare`).  Results are handed to
-``on_result`` as each speed finishes, so a caller can write them durably; an exception in
-one speed stops the sweep after the finished speeds were delivered.
+The set-up is shared by all speeds (:func:`railbridge.solve.prepare`), and speeds are
+integrated in lockstep batches (:func:`railbridge.solve.run_many`).  Results are handed to
+``on_result`` as each batch finishes, so a caller can write them durably; an exception stops
+the sweep after the finished speeds were delivered.
 """
 
 from __future__ import annotations
@@ -14,7 +15,8 @@ from dataclasses import dataclass, replace
 
 from .model.case import Case
 from .post.envelopes import Envelope, envelope_of, run_maxima
-from .solve import Prepared, RunResult, prepare, run
+from .integrate._common import BATCH_WIDTH
+from .solve import Prepared, RunResult, prepare, run_many
 
 __all__ = ["SweepResult", "sweep"]
 
@@ -56,6 +58,7 @@ def sweep(
     keep_histories: bool = True,
     on_result: Callable[[RunResult], None] | None = None,
     prepared: Prepared | None = None,
+    batch_size: int = BATCH_WIDTH,
 ) -> SweepResult:
     """Run ``case`` at each speed [km/h] (default: the case's speeds).
 
@@ -71,6 +74,9 @@ def sweep(
         writes).
     prepared : Prepared, optional
         Re-use an existing set-up of the same case (speeds may differ).
+    batch_size : int
+        Speeds integrated together (:func:`railbridge.solve.run_many`); their results are
+        handed to ``on_result`` when the batch is finished.
     """
     t_wall = time.perf_counter()
     if speeds_kmh is not None:
@@ -78,14 +84,16 @@ def sweep(
     # a given set-up must come from the same case; only the speeds may differ
     p = replace(prepared, case=case) if prepared is not None else prepare(case)
     rows, runs, compute = [], [], 0.0
-    for v in case.analysis.speeds_kmh:
-        r = run(case, v, p)
-        compute += r.compute_seconds
-        rows.extend(run_maxima(r))
-        if keep_histories:
-            runs.append(r)
-        if on_result is not None:
-            on_result(r)
+    speeds = case.analysis.speeds_kmh
+    # batches of the integrator's lockstep width: results reach on_result batch by batch
+    for k in range(0, len(speeds), batch_size):
+        for r in run_many(case, speeds[k : k + batch_size], p):
+            compute += r.compute_seconds
+            rows.extend(run_maxima(r))
+            if keep_histories:
+                runs.append(r)
+            if on_result is not None:
+                on_result(r)
     env = envelope_of(rows)
     wall = time.perf_counter() - t_wall
     log.info("sweep of %d speeds: %.3f s integration, %.3f s wall", len(case.analysis.speeds_kmh), compute, wall)

@@ -5,6 +5,13 @@ the flat arrays the compiled kernel works on, :func:`effective_factor` combines 
 the effective matrix once, the kernel runs all steps, and :meth:`Run.history` packs the
 result.  The kernels record observations with :func:`observe`.
 
+:func:`integrate_many` is the one batched mechanism behind every scheme's
+``Integrator.integrate_many``: it validates each member like ``integrate`` does, groups
+consecutive members into batches of :data:`BATCH_WIDTH`, packs each batch lane-interleaved
+(entry ``i`` of member ``b`` at ``[i * B + b]``, see :mod:`._simd`) and runs the scheme's
+batched kernel, which evaluates loads with :func:`loads_many` and records with
+:func:`record_many`.
+
 :func:`amplification_matrix` drives a scheme's *real* ``integrate`` (hence its compiled
 kernel) one step on a 1-DOF system, so the spectral properties tested are those of the code
 that runs, not of a separate textbook formula.
@@ -13,11 +20,13 @@ that runs, not of a separate textbook formula.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numba as nb
 import numpy as np
 
+from ..fe.shape import add_moving_forces
 from .banded import factor
 from .base import History, Integrator, LinearSystem, MovingForces, Observation, State
 
@@ -26,6 +35,11 @@ __all__ = [
     "Run",
     "prepare",
     "effective_factor",
+    "BATCH_WIDTH",
+    "integrate_many",
+    "load_windows",
+    "loads_many",
+    "record_many",
     "amplification_matrix",
     "spectral_radius",
     "unit_sdof",
@@ -159,6 +173,197 @@ def effective_factor(system: LinearSystem, cm: float, cc: float, ck: float, sche
             f"{scheme}: effective matrix {cm:.3g} M + {cc:.3g} C + {ck:.3g} K is not positive "
             "definite (a mechanism, or DOFs without mass under an explicit scheme)"
         ) from exc
+
+
+# ------------------------------------------------------------------------------ batches
+
+# Members per batch.  Measured on the 2-core AMD EPYC (Zen 1, AVX2) development machine, us
+# per member-step of the 33-speed benchmark sweep with Newmark (deck n = 80, u = 3 / track
+# model n = 390, u = 15), idle lanes of finished members included: single-member kernel
+# 2.85 / 25.3; width 1: 2.34 / 11.1, 2: 1.49 / 6.24, 4: 1.12 / 4.38, 8: 0.96 / 3.47,
+# 16: 0.87 / 3.41 (a 768-DOF track model: 8: 6.05, 16: 5.52; the other schemes gain 2-6 %
+# from 8 to 16 too).  Wider batches amortise the per-entry index and coefficient loads over
+# more lanes; 32 would pad a 33-speed sweep to 64 lanes and spill registers.
+BATCH_WIDTH = 16
+_WIDTHS = (1, 2, 4, 8, 16)  # each width is compiled (and cached) once per kernel
+
+
+@nb.njit(cache=True)
+def load_windows(pos0s, speeds, lanes):
+    """Per member ``[first, stop)`` of the forces that can be on the line, and whether that
+    window may be advanced (int64 (3, B)); :func:`loads_many` keeps it up to date."""
+    nl = len(lanes)
+    window = np.zeros((3, nl), dtype=np.int64)
+    for b in range(nl):
+        pos0 = pos0s[b]
+        ordered = speeds[b] >= 0.0
+        for k in range(1, pos0.size):
+            if pos0[k] > pos0[k - 1]:
+                ordered = False
+        window[2, b] = ordered
+        if not ordered:
+            window[1, b] = pos0.size  # every force, every time
+    return window
+
+
+@nb.njit(cache=True)
+def loads_many(k, t, line_x, line_dofs, pos0s, values_s, speeds, n_steps, window, out, lanes):
+    """``out`` = the moving loads at time ``t`` of every member still running at step ``k``
+    (``n_steps[b] >= k``), zero for the others; lane-interleaved, ``B = len(lanes)``.
+
+    A train's forces are usually listed front to back (``pos0`` non-increasing) and move
+    forwards, so those that can be on the line at ``t`` form a window that only advances
+    (``window``, from :func:`load_windows`; ``t`` must not decrease between calls).  Only
+    the window goes to :func:`~railbridge.fe.shape.add_moving_forces`, which still checks
+    every force it gets, so the loads are exactly those of the full list; other members
+    pass all their forces every time.
+    """
+    nl = len(lanes)
+    x_first = line_x[0]
+    x_last = line_x[line_x.size - 1]
+    for i in range(out.size):
+        out[i] = 0.0
+    for b in range(nl):
+        if n_steps[b] < k:
+            continue
+        pos0 = pos0s[b]
+        first = window[0, b]
+        stop = window[1, b]
+        if window[2, b]:
+            shift = speeds[b] * t  # the position add_moving_forces computes, bit for bit
+            while first < stop and pos0[first] + shift > x_last:  # gone, and stays gone
+                first += 1
+            while stop < pos0.size and pos0[stop] + shift >= x_first:  # has entered
+                stop += 1
+            window[0, b] = first
+            window[1, b] = stop
+        add_moving_forces(
+            t, line_x, line_dofs, pos0[first:stop], values_s[b][first:stop], speeds[b], out[b::nl]
+        )
+
+
+@nb.njit(cache=True)
+def record_many(step, n_steps, u, v, a, carry, obs_idx, obs_w, disps, accs, fu, fv, fa, lanes):
+    """Record row ``step`` of every member still running; at a member's last step copy its
+    state to ``fu, fv, fa`` and zero its lane (``u, v, a`` and the scheme's carried load
+    ``carry``), which then stays exactly zero: its loads are no longer evaluated, so a
+    finished lane can neither drift nor decay into subnormals while the batch runs on."""
+    nl = len(lanes)
+    n = u.size // nl
+    for b in range(nl):
+        last = n_steps[b]
+        if step <= last:
+            observe(obs_idx, obs_w, u[b::nl], disps[b], step)
+            observe(obs_idx, obs_w, a[b::nl], accs[b], step)
+        if step == last:
+            for i in range(n):
+                p = i * nl + b
+                fu[p] = u[p]
+                fv[p] = v[p]
+                fa[p] = a[p]
+                u[p] = 0.0
+                v[p] = 0.0
+                a[p] = 0.0
+                carry[p] = 0.0
+
+
+def _lane_count(size: int, width: int) -> int:
+    """Lanes compiled for a batch of ``size`` members: the smallest power of two that holds
+    them (a short last batch pads less), at most ``width``."""
+    lanes = 1
+    while lanes < size:
+        lanes *= 2
+    return min(lanes, width)
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    """A read-only view: the members' load arrays go to the kernel as one homogeneous tuple,
+    so they must agree in numba type, writeable flag included."""
+    v = a.view()
+    v.flags.writeable = False
+    return v
+
+
+def _run_batch(kernel, prefix: tuple, runs: Sequence[Run], lanes: int) -> None:
+    """Run one batch of up to ``lanes`` members; fills each member's ``Run`` in place."""
+    first = runs[0]
+    n = first.u.size
+    n_obs = first.obs_idx.shape[0]
+    pad = lanes - len(runs)
+    state = np.zeros((3, n, lanes))
+    for b, r in enumerate(runs):
+        state[0, :, b] = r.u
+        state[1, :, b] = r.v
+        state[2, :, b] = r.a
+    u, v, a = (np.ascontiguousarray(x).reshape(-1) for x in state)
+    n_steps = np.array([r.n_steps for r in runs] + [-1] * pad, dtype=np.int64)  # -1: padding
+    speeds = np.array([r.speed for r in runs] + [0.0] * pad)
+    none = _frozen(np.zeros(0))
+    pos0s = tuple(_frozen(r.pos0) for r in runs) + (none,) * pad
+    values_s = tuple(_frozen(r.values) for r in runs) + (none,) * pad
+    no_rows = np.empty((0, n_obs))
+    disps = tuple(r.displacement for r in runs) + (no_rows,) * pad
+    accs = tuple(r.acceleration for r in runs) + (no_rows,) * pad
+    fu, fv, fa = np.zeros(n * lanes), np.zeros(n * lanes), np.zeros(n * lanes)
+    kernel(
+        *prefix, n_steps, first.line_x, first.line_dofs, pos0s, values_s, speeds,
+        u, v, a, first.obs_idx, first.obs_w, disps, accs, fu, fv, fa, (0,) * lanes,
+    )  # fmt: skip
+    for b, r in enumerate(runs):
+        r.u[:] = fu[b::lanes]
+        r.v[:] = fv[b::lanes]
+        r.a[:] = fa[b::lanes]
+
+
+def integrate_many(
+    integrator: Integrator,
+    system: LinearSystem,
+    forces: Sequence[MovingForces],
+    states0: Sequence[State],
+    dt: float,
+    n_steps: Sequence[int],
+    observation: Observation,
+    *,
+    batch_width: int | None = None,
+) -> list[History]:
+    """``integrator.integrate`` for many members at once (see :meth:`.Integrator.integrate_many`).
+
+    Members ``[0, w)``, ``[w, 2w)``, ... (``w = batch_width``, default
+    :data:`BATCH_WIDTH`) are integrated in lockstep by the scheme's batched kernel; a batch
+    runs until its longest member ends, and the last, short batch is compiled for the
+    smallest power of two of lanes that holds it.  A scheme without a batched kernel
+    (``integrator._batched`` returns None) runs its members one after another.
+    """
+    forces, states0, n_steps = list(forces), list(states0), list(n_steps)
+    if not (len(forces) == len(states0) == len(n_steps)):
+        raise ValueError(
+            f"integrate_many needs one state and one step count per member: got "
+            f"{len(forces)} forces, {len(states0)} states and {len(n_steps)} step counts"
+        )
+    width = BATCH_WIDTH if batch_width is None else batch_width
+    if width not in _WIDTHS:
+        raise ValueError(f"batch_width must be one of {_WIDTHS}, got {batch_width!r}")
+    if not forces:
+        return []
+    line_x, line_dofs = forces[0].line_x, forces[0].line_dofs
+    for i, f in enumerate(forces[1:], 1):
+        if not (np.array_equal(f.line_x, line_x) and np.array_equal(f.line_dofs, line_dofs)):
+            raise ValueError(
+                f"integrate_many: member {i} runs on another Hermite line than member 0 "
+                "(line_x / line_dofs must be the same for every member)"
+            )
+    runs = [prepare(system, f, s, dt, n, observation) for f, s, n in zip(forces, states0, n_steps)]
+    batched = integrator._batched(system, runs[0].dt)
+    if batched is None:
+        return [
+            integrator.integrate(system, f, s, dt, n, observation)
+            for f, s, n in zip(forces, states0, n_steps)
+        ]
+    kernel, prefix = batched
+    for start in range(0, len(runs), width):
+        group = runs[start : start + width]
+        _run_batch(kernel, prefix, group, _lane_count(len(group), width))
+    return [r.history(integrator.name) for r in runs]
 
 
 def unit_sdof(zeta: float = 0.0) -> LinearSystem:

@@ -14,12 +14,13 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import ClassVar
 
 import numpy as np
 
-from .banded import band_rows
+from .banded import band_csr, band_rows
 
 __all__ = [
     "LinearSystem",
@@ -65,6 +66,13 @@ class LinearSystem:
         """``(M, C, K)`` in the flat row layout the compiled kernels take
         (:func:`~railbridge.integrate.banded.band_rows`), built once per system."""
         return band_rows(self.mass), band_rows(self.damping), band_rows(self.stiffness)
+
+    @functools.cached_property
+    def csr(self) -> tuple[np.ndarray, ...]:
+        """``(indptr, indices, M, C, K)``: the three matrices in CSR form on their common
+        non-zero pattern, the layout of the batched kernels
+        (:func:`~railbridge.integrate.banded.band_csr`), built once per system."""
+        return band_csr(self.mass, self.damping, self.stiffness)
 
     @property
     def bandwidth(self) -> int:
@@ -189,7 +197,8 @@ class Integrator:
     """Base class: subclasses are frozen dataclasses whose fields are the scheme's parameters.
 
     Subclasses set ``name`` and implement :meth:`integrate`; conditionally stable schemes
-    override :meth:`critical_omega_dt`.
+    override :meth:`critical_omega_dt`.  A scheme with a batched kernel returns it from
+    :meth:`_batched`, and :meth:`integrate_many` then runs several members in lockstep.
     """
 
     name: ClassVar[str] = ""
@@ -204,6 +213,57 @@ class Integrator:
         observation: Observation,
     ) -> History:  # pragma: no cover - abstract
         raise NotImplementedError
+
+    def integrate_many(
+        self,
+        system: LinearSystem,
+        forces: Sequence[MovingForces],
+        states0: Sequence[State],
+        dt: float,
+        n_steps: Sequence[int],
+        observation: Observation,
+        *,
+        batch_width: int | None = None,
+    ) -> list[History]:
+        """:meth:`integrate` for several members of the same system, time step and
+        observation, e.g. the speeds of a sweep; one :class:`History` per member, in order.
+
+        Members differ in their loads (``pos0``, ``values``, ``speed`` of their
+        :class:`MovingForces`, which must all run on the same Hermite line ``line_x`` /
+        ``line_dofs``), initial state and step count; member ``i``'s history has exactly
+        ``n_steps[i] + 1`` rows and its ``final`` is its state after its own last step.
+
+        Consecutive members are integrated in lockstep, ``batch_width`` at a time (default
+        :data:`railbridge.integrate._common.BATCH_WIDTH`; one of 1, 2, 4, 8, 16), through
+        the same factored effective matrix, with the batch as the innermost dimension so
+        the compiled loops run across members in SIMD lanes.  Group members of similar
+        duration (a speed-sorted sweep does): a batch runs until its longest member ends.
+        The results equal :meth:`integrate`'s per member up to rounding: the banded products
+        and substitutions sum in another order (relative differences ~1e-15, checked to
+        1e-12 in tests/test_batch.py).
+
+        Raises
+        ------
+        ValueError
+            As :meth:`integrate`, for sequences of different lengths, members on different
+            Hermite lines, or an unsupported ``batch_width``.
+        """
+        from ._common import integrate_many  # _common builds on this module
+
+        return integrate_many(
+            self, system, forces, states0, dt, n_steps, observation, batch_width=batch_width
+        )
+
+    def _batched(self, system: LinearSystem, dt: float):
+        """``(kernel, leading_args)`` of the scheme's batched kernel for this system and step
+        (factors computed here, once for all members), or None if it has none, in which case
+        :meth:`integrate_many` calls :meth:`integrate` per member.
+
+        The kernel is called as ``kernel(*leading_args, n_steps, line_x, line_dofs, pos0s,
+        values_s, speeds, u, v, a, obs_idx, obs_w, disps, accs, fu, fv, fa, lanes)`` on a
+        lane-interleaved batch (see :func:`railbridge.integrate._common.integrate_many`).
+        """
+        return None
 
     def critical_omega_dt(self, zeta: float = 0.0) -> float:
         """Largest stable ``omega * dt`` for a mode of damping ratio ``zeta``; inf if none."""

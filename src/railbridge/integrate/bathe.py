@@ -19,6 +19,9 @@ the large cancelling terms ``c3^2 M x0``::
 Two effective matrices, both factored once.  Second order, unconditionally stable,
 ``rho_inf = 0`` for ``gamma = 1/2``: strong damping of the unresolved modes with little
 damping of the resolved ones.
+
+:func:`_bathe_kernel_many` is the same step for a lane-interleaved batch of members
+(``Integrator.integrate_many``).
 """
 
 from __future__ import annotations
@@ -31,8 +34,16 @@ import numpy as np
 
 from ..errors import CaseError
 from ..fe.shape import add_moving_forces
-from ._common import effective_factor, observe, prepare
-from .banded import band_matvec2_add, band_matvec_add, cholesky_solve_inplace
+from ._common import effective_factor, load_windows, loads_many, observe, prepare, record_many
+from .banded import (
+    band_matvec2_add,
+    band_matvec_add,
+    cholesky_solve_inplace,
+    cholesky_solve_many,
+    csr_matvec2_add_many,
+    csr_matvec_add_many,
+    factor_profile,
+)
 from .base import History, Integrator, LinearSystem, MovingForces, Observation, State
 
 __all__ = ["Bathe"]
@@ -92,6 +103,61 @@ def _bathe_kernel(
         observe(obs_idx, obs_w, a, acc, step + 1)
 
 
+@nb.njit(cache=True, nogil=True)
+def _bathe_kernel_many(
+    ptr, col, mval, cval, kval, chol1, prof1, chol2, prof2, gamma, dt,
+    n_steps, line_x, line_dofs, pos0s, values_s, speeds,
+    u, v, a, obs_idx, obs_w, disps, accs, fu, fv, fa, lanes,
+):  # fmt: skip
+    """:func:`_bathe_kernel` for ``B = len(lanes)`` lane-interleaved members; member ``b``
+    runs ``n_steps[b]`` steps (-1: padding lane) and ends in ``fu, fv, fa``."""
+    size = u.size
+    f = np.zeros(size)
+    w1 = np.empty(size)
+    w2 = np.empty(size)
+    dx = np.empty(size)
+    dv = np.empty(size)
+    rhs = np.empty(size)
+    window = load_windows(pos0s, speeds, lanes)
+    record_many(0, n_steps, u, v, a, f, obs_idx, obs_w, disps, accs, fu, fv, fa, lanes)
+    h = gamma * dt
+    c2 = -1.0 / (gamma * (1.0 - gamma) * dt)
+    c3 = (2.0 - gamma) / ((1.0 - gamma) * dt)
+    for step in range(n_steps.max()):
+        t0 = step * dt
+        # sub-step 1: trapezoidal rule to t0 + h
+        loads_many(
+            step + 1, t0 + h, line_x, line_dofs, pos0s, values_s, speeds, n_steps, window, f, lanes
+        )
+        for i in range(size):
+            rhs[i] = f[i]
+            w1[i] = v[i] + 0.5 * h * a[i]
+            w2[i] = u[i] + h * v[i] + 0.25 * h * h * a[i]
+        csr_matvec2_add_many(ptr, col, cval, w1, kval, w2, -1.0, rhs, lanes)
+        cholesky_solve_many(chol1, prof1, rhs, lanes)
+        for i in range(size):
+            dv[i] = 0.5 * h * (a[i] + rhs[i])
+            dx[i] = h * v[i] + 0.25 * h * h * (a[i] + rhs[i])
+        # sub-step 2: three-point backward Euler to t1, unknown d = x1 - x0
+        t1 = (step + 1) * dt
+        loads_many(
+            step + 1, t1, line_x, line_dofs, pos0s, values_s, speeds, n_steps, window, f, lanes
+        )
+        for i in range(size):
+            rhs[i] = f[i]
+            w1[i] = c2 * dx[i]
+            w2[i] = c2 * dv[i] + c3 * c2 * dx[i] - c3 * v[i]
+        csr_matvec2_add_many(ptr, col, kval, u, cval, w1, -1.0, rhs, lanes)
+        csr_matvec_add_many(ptr, col, mval, w2, -1.0, rhs, lanes)
+        cholesky_solve_many(chol2, prof2, rhs, lanes)
+        for i in range(size):
+            v1 = c2 * dx[i] + c3 * rhs[i]
+            a[i] = c2 * dv[i] + c3 * (v1 - v[i])
+            u[i] = u[i] + rhs[i]
+            v[i] = v1
+        record_many(step + 1, n_steps, u, v, a, f, obs_idx, obs_w, disps, accs, fu, fv, fa, lanes)
+
+
 @dataclass(frozen=True)
 class Bathe(Integrator):
     """Bathe's composite (trapezoidal + three-point backward Euler) scheme.
@@ -125,14 +191,23 @@ class Bathe(Integrator):
     ) -> History:
         """Integrate ``M a + C v + K u = F(t)`` from ``state0`` (see :class:`.Integrator`)."""
         run = prepare(system, forces, state0, dt, n_steps, observation)
-        g, dt = self.gamma, run.dt
+        _bathe_kernel(
+            *self._kernel_args(system, run.dt), run.n_steps, *run.forces_args(),
+            run.u, run.v, run.a, run.obs_idx, run.obs_w, run.displacement, run.acceleration,
+        )  # fmt: skip
+        return run.history(self.name)
+
+    def _kernel_args(self, system: LinearSystem, dt: float) -> tuple:
+        """Leading arguments of both kernels: matrices, the two factors, gamma, ``dt``."""
+        g = self.gamma
         h = g * dt
         c3 = (2.0 - g) / ((1.0 - g) * dt)
         chol1 = effective_factor(system, 1.0, 0.5 * h, 0.25 * h * h, self.name)
         chol2 = effective_factor(system, c3 * c3, c3, 1.0, self.name)
-        _bathe_kernel(
-            *system.rows, chol1, chol2,
-            g, dt, run.n_steps, *run.forces_args(),
-            run.u, run.v, run.a, run.obs_idx, run.obs_w, run.displacement, run.acceleration,
-        )  # fmt: skip
-        return run.history(self.name)
+        return (*system.rows, chol1, chol2, g, dt)
+
+    def _batched(self, system: LinearSystem, dt: float):
+        _, _, _, chol1, chol2, g, dt = self._kernel_args(system, dt)
+        n = system.n_dof
+        prof1, prof2 = factor_profile(chol1, n), factor_profile(chol2, n)
+        return _bathe_kernel_many, (*system.csr, chol1, prof1, chol2, prof2, g, dt)

@@ -18,6 +18,10 @@ use ``alpha_HHT = 1 + alpha`` instead.
 
 Loads are evaluated inside the kernel with :func:`railbridge.fe.shape.add_moving_forces`;
 ``F0`` is carried over from the previous step, so a step costs one load evaluation.
+
+:func:`_alpha_kernel_many` is the same step for a lane-interleaved batch of members
+(``Integrator.integrate_many``): element-wise updates are the same expressions, the banded
+products and the solve are the batched ones of :mod:`.banded`.
 """
 
 from __future__ import annotations
@@ -31,8 +35,16 @@ import numpy as np
 
 from ..errors import CaseError
 from ..fe.shape import add_moving_forces
-from ._common import effective_factor, observe, prepare
-from .banded import band_matvec2_add, band_matvec_add, cholesky_solve_inplace
+from ._common import effective_factor, load_windows, loads_many, observe, prepare, record_many
+from .banded import (
+    band_matvec2_add,
+    band_matvec_add,
+    cholesky_solve_inplace,
+    cholesky_solve_many,
+    csr_matvec2_add_many,
+    csr_matvec_add_many,
+    factor_profile,
+)
 from .base import History, Integrator, LinearSystem, MovingForces, Observation, State
 
 __all__ = ["AlphaCoefficients", "Newmark", "HHTAlpha", "GeneralizedAlpha", "CentralDifference"]
@@ -89,6 +101,57 @@ def _alpha_kernel(
         observe(obs_idx, obs_w, a, acc, step + 1)
 
 
+@nb.njit(cache=True, nogil=True)
+def _alpha_kernel_many(
+    ptr, col, mval, cval, kval, chol, prof, beta, gamma, am, af, dt,
+    n_steps, line_x, line_dofs, pos0s, values_s, speeds,
+    u, v, a, obs_idx, obs_w, disps, accs, fu, fv, fa, lanes,
+):  # fmt: skip
+    """:func:`_alpha_kernel` for ``B = len(lanes)`` lane-interleaved members; member ``b``
+    runs ``n_steps[b]`` steps (-1: padding lane) and ends in ``fu, fv, fa``."""
+    size = u.size
+    f0 = np.zeros(size)
+    f1 = np.zeros(size)
+    ut = np.empty(size)
+    vt = np.empty(size)
+    wk = np.empty(size)
+    wc = np.empty(size)
+    rhs = np.empty(size)
+    window = load_windows(pos0s, speeds, lanes)
+    loads_many(0, 0.0, line_x, line_dofs, pos0s, values_s, speeds, n_steps, window, f0, lanes)
+    record_many(0, n_steps, u, v, a, f0, obs_idx, obs_w, disps, accs, fu, fv, fa, lanes)
+    cu = (0.5 - beta) * dt * dt
+    cv = (1.0 - gamma) * dt
+    bdt2 = beta * dt * dt
+    gdt = gamma * dt
+    bf = 1.0 - af
+    for step in range(n_steps.max()):
+        t1 = (step + 1) * dt
+        loads_many(
+            step + 1, t1, line_x, line_dofs, pos0s, values_s, speeds, n_steps, window, f1, lanes
+        )
+        for i in range(size):
+            ut[i] = u[i] + dt * v[i] + cu * a[i]
+            vt[i] = v[i] + cv * a[i]
+            rhs[i] = bf * f1[i] + af * f0[i]
+        if af != 0.0:
+            for i in range(size):
+                wk[i] = bf * ut[i] + af * u[i]
+                wc[i] = bf * vt[i] + af * v[i]
+            csr_matvec2_add_many(ptr, col, kval, wk, cval, wc, -1.0, rhs, lanes)
+        else:
+            csr_matvec2_add_many(ptr, col, kval, ut, cval, vt, -1.0, rhs, lanes)
+        if am != 0.0:
+            csr_matvec_add_many(ptr, col, mval, a, -am, rhs, lanes)
+        cholesky_solve_many(chol, prof, rhs, lanes)
+        for i in range(size):
+            a[i] = rhs[i]
+            u[i] = ut[i] + bdt2 * rhs[i]
+            v[i] = vt[i] + gdt * rhs[i]
+        f0, f1 = f1, f0
+        record_many(step + 1, n_steps, u, v, a, f0, obs_idx, obs_w, disps, accs, fu, fv, fa, lanes)
+
+
 class AlphaCoefficients(NamedTuple):
     """Parameters of the generalized-alpha kernel (all dimensionless)."""
 
@@ -119,17 +182,24 @@ class _AlphaFamily(Integrator):
         ``state0.a`` is used as given; it should satisfy equilibrium at t = 0.
         """
         run = prepare(system, forces, state0, dt, n_steps, observation)
-        beta, gamma, am, af = self.coefficients()
-        dt = run.dt
-        chol = effective_factor(
-            system, 1.0 - am, (1.0 - af) * gamma * dt, (1.0 - af) * beta * dt * dt, self.name
-        )
         _alpha_kernel(
-            *system.rows, chol,
-            beta, gamma, am, af, dt, run.n_steps, *run.forces_args(),
+            *self._kernel_args(system, run.dt), run.n_steps, *run.forces_args(),
             run.u, run.v, run.a, run.obs_idx, run.obs_w, run.displacement, run.acceleration,
         )  # fmt: skip
         return run.history(self.name)
+
+    def _kernel_args(self, system: LinearSystem, dt: float) -> tuple:
+        """Leading arguments of both kernels: matrices, factor, coefficients, ``dt``."""
+        beta, gamma, am, af = self.coefficients()
+        chol = effective_factor(
+            system, 1.0 - am, (1.0 - af) * gamma * dt, (1.0 - af) * beta * dt * dt, self.name
+        )
+        return (*system.rows, chol, beta, gamma, am, af, dt)
+
+    def _batched(self, system: LinearSystem, dt: float):
+        _, _, _, chol, *coefficients = self._kernel_args(system, dt)
+        prof = factor_profile(chol, system.n_dof)
+        return _alpha_kernel_many, (*system.csr, chol, prof, *coefficients)
 
 
 def _newmark_critical(beta: float, gamma: float, zeta: float) -> float:

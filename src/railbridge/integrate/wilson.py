@@ -13,6 +13,9 @@ written in acceleration form, algebraically identical to the textbook displaceme
     a1 = a0 + (a_theta - a0) / theta
     v1 = v0 + dt/2 (a0 + a1)
     x1 = x0 + dt v0 + dt^2/6 (a1 + 2 a0)
+
+:func:`_wilson_kernel_many` is the same step for a lane-interleaved batch of members
+(``Integrator.integrate_many``).
 """
 
 from __future__ import annotations
@@ -27,8 +30,22 @@ import numpy as np
 
 from ..errors import CaseError
 from ..fe.shape import add_moving_forces
-from ._common import effective_factor, observe, prepare, spectral_radius
-from .banded import band_matvec2_add, band_matvec_add, cholesky_solve_inplace
+from ._common import (
+    effective_factor,
+    load_windows,
+    loads_many,
+    observe,
+    prepare,
+    record_many,
+    spectral_radius,
+)
+from .banded import (
+    band_matvec2_add,
+    cholesky_solve_inplace,
+    cholesky_solve_many,
+    csr_matvec2_add_many,
+    factor_profile,
+)
 from .base import History, Integrator, LinearSystem, MovingForces, Observation, State
 
 __all__ = ["WilsonTheta"]
@@ -73,6 +90,45 @@ def _wilson_kernel(
         f0, f1 = f1, f0
         observe(obs_idx, obs_w, u, disp, step + 1)
         observe(obs_idx, obs_w, a, acc, step + 1)
+
+
+@nb.njit(cache=True, nogil=True)
+def _wilson_kernel_many(
+    ptr, col, mval, cval, kval, chol, prof, theta, dt,
+    n_steps, line_x, line_dofs, pos0s, values_s, speeds,
+    u, v, a, obs_idx, obs_w, disps, accs, fu, fv, fa, lanes,
+):  # fmt: skip
+    """:func:`_wilson_kernel` for ``B = len(lanes)`` lane-interleaved members; member ``b``
+    runs ``n_steps[b]`` steps (-1: padding lane) and ends in ``fu, fv, fa``."""
+    size = u.size
+    f0 = np.zeros(size)
+    f1 = np.zeros(size)
+    wk = np.empty(size)
+    wc = np.empty(size)
+    rhs = np.empty(size)
+    window = load_windows(pos0s, speeds, lanes)
+    loads_many(0, 0.0, line_x, line_dofs, pos0s, values_s, speeds, n_steps, window, f0, lanes)
+    record_many(0, n_steps, u, v, a, f0, obs_idx, obs_w, disps, accs, fu, fv, fa, lanes)
+    tau = theta * dt
+    for step in range(n_steps.max()):
+        t1 = (step + 1) * dt
+        loads_many(
+            step + 1, t1, line_x, line_dofs, pos0s, values_s, speeds, n_steps, window, f1, lanes
+        )
+        for i in range(size):
+            rhs[i] = f0[i] + theta * (f1[i] - f0[i])
+            wc[i] = v[i] + 0.5 * tau * a[i]
+            wk[i] = u[i] + tau * v[i] + tau * tau / 3.0 * a[i]
+        csr_matvec2_add_many(ptr, col, kval, wk, cval, wc, -1.0, rhs, lanes)
+        cholesky_solve_many(chol, prof, rhs, lanes)
+        for i in range(size):
+            a0 = a[i]
+            a1 = a0 + (rhs[i] - a0) / theta
+            u[i] = u[i] + dt * v[i] + dt * dt / 6.0 * (a1 + 2.0 * a0)
+            v[i] = v[i] + 0.5 * dt * (a0 + a1)
+            a[i] = a1
+        f0, f1 = f1, f0
+        record_many(step + 1, n_steps, u, v, a, f0, obs_idx, obs_w, disps, accs, fu, fv, fa, lanes)
 
 
 @functools.lru_cache(maxsize=64)
@@ -153,11 +209,19 @@ class WilsonTheta(Integrator):
     ) -> History:
         """Integrate ``M a + C v + K u = F(t)`` from ``state0`` (see :class:`.Integrator`)."""
         run = prepare(system, forces, state0, dt, n_steps, observation)
-        tau = self.theta * run.dt
-        chol = effective_factor(system, 1.0, 0.5 * tau, tau * tau / 6.0, self.name)
         _wilson_kernel(
-            *system.rows, chol,
-            self.theta, run.dt, run.n_steps, *run.forces_args(),
+            *self._kernel_args(system, run.dt), run.n_steps, *run.forces_args(),
             run.u, run.v, run.a, run.obs_idx, run.obs_w, run.displacement, run.acceleration,
         )  # fmt: skip
         return run.history(self.name)
+
+    def _kernel_args(self, system: LinearSystem, dt: float) -> tuple:
+        """Leading arguments of both kernels: matrices, factor, theta, ``dt``."""
+        tau = self.theta * dt
+        chol = effective_factor(system, 1.0, 0.5 * tau, tau * tau / 6.0, self.name)
+        return (*system.rows, chol, self.theta, dt)
+
+    def _batched(self, system: LinearSystem, dt: float):
+        _, _, _, chol, theta, dt = self._kernel_args(system, dt)
+        prof = factor_profile(chol, system.n_dof)
+        return _wilson_kernel_many, (*system.csr, chol, prof, theta, dt)
