@@ -54,3 +54,17 @@ def test_table_6_6_default_ratio():
     s = build_structure(b)
     # 1.0 + 0.07 (20 - 15) = 1.35 %
     assert modal_damping_ratios(s.system, s.modes)[0] == pytest.approx(0.0135, rel=1e-9)
+
+
+def test_whole_model_rayleigh_option():
+    """deck_damping_only = false: alpha M + beta K of the whole coupled model; with the study's
+    coefficients the first mode then gets about the no-track ratio again (0.998 %), plus the
+    little the track dashpots add."""
+    b = _bridge(RayleighDamping(0.235, 3.64e-4))
+    deck_only = build_structure(b, Track.from_parameters("III"))
+    whole = build_structure(b, Track.from_parameters("III", deck_damping_only=False))
+    z_deck = modal_damping_ratios(deck_only.system, deck_only.modes)[0]
+    z_whole = modal_damping_ratios(whole.system, whole.modes)[0]
+    assert z_deck == pytest.approx(0.00954, abs=5e-5)
+    assert z_whole == pytest.approx(0.00998, abs=2e-4)
+    assert z_whole > z_deck

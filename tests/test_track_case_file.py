@@ -32,13 +32,14 @@ def test_defaults_are_the_study_tables(case_data, write_case, model):
 
 def test_overrides_and_options(case_data, write_case):
     data = _with_track(case_data, K_rp=600e6, M_b=400.0, approach_length=20.0, per_rail_seat=True,
-                       deck_mass_includes_track=False, rails=1, rail={"E": 200e9})
+                       deck_mass_includes_track=False, rails=1, rail={"E": 200e9}, deck_damping_only=False)
     t = load_case(write_case(data)).track
     # per rail seat: stiffness and damping doubled, masses not
     assert t.support.K_rp == 1200e6 and t.support.K_b == 2 * 538e6 and t.support.C_bb == 2 * 50e3
     assert t.support.M_b == 400.0 and t.support.M_s == 290.0
     assert t.approach_length == 20.0 and not t.deck_mass_includes_track
     assert t.rail.rails == 1 and t.rail.EI == pytest.approx(200e9 * 3055e-8)
+    assert t.deck_damping_only is False
 
 
 def test_mass_per_metre_of_model_iii(case_data, write_case):

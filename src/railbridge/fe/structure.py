@@ -235,8 +235,11 @@ def build_structure(bridge: Bridge, track: Track | None = None, *, cutoff_hz: fl
         u = half_bandwidth([d for d, _ in ta.stiffness + ta.mass + ta.damping])
         K = assemble_band(ta.n_dof, u, ta.stiffness)
         M = assemble_band(ta.n_dof, u, ta.mass)
-        K_deck = assemble_band(ta.n_dof, u, ta.deck_stiffness)
-        M_deck = assemble_band(ta.n_dof, u, ta.deck_mass)
+        if track.deck_damping_only:
+            K_deck = assemble_band(ta.n_dof, u, ta.deck_stiffness)
+            M_deck = assemble_band(ta.n_dof, u, ta.deck_mass)
+        else:  # Rayleigh damping of the whole model, as a global C = alpha M + beta K would be
+            K_deck, M_deck = K, M
         C_track = assemble_band(ta.n_dof, u, ta.damping)
         deck_dofs, running_x, running_dofs = ta.deck_dofs, ta.rail_x, ta.rail_dofs
         deck_mass = ta.deck_mass_per_m
@@ -248,7 +251,8 @@ def build_structure(bridge: Bridge, track: Track | None = None, *, cutoff_hz: fl
     f = modes.frequencies
     fc = cutoff_hz if cutoff_hz is not None else acceleration_cutoff(f[0], f[min(2, f.size - 1)])
     rayleigh, note = _rayleigh(bridge.damping, modes, M_deck, K_deck, fc)
-    # deck damping on the deck only; the track's damping comes from its dashpots
+    # Rayleigh damping on the deck only (unless the track says otherwise); the track's
+    # damping comes from its dashpots
     C = rayleigh.alpha * M_deck + rayleigh.beta * K_deck
     if C_track is not None:
         C = C + C_track

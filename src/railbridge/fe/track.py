@@ -12,8 +12,7 @@ that are close in the numbering and M, C, K stay banded.
 
 from __future__ import annotations
 
-import logging
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -24,8 +23,6 @@ from .elements import beam_consistent_mass, beam_stiffness
 from .shape import locate
 
 __all__ = ["TrackAssembly", "assemble_track", "rail_nodes", "sleeper_positions"]
-
-log = logging.getLogger(__name__)
 
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(4)  # exact for the degree-6 products
 
@@ -156,8 +153,6 @@ def assemble_track(bridge: Bridge, mesh: DeckMesh, track: Track) -> TrackAssembl
         xs.append(x)
         order.append(rank)
         return len(xs) - 1
-
-    from dataclasses import replace
 
     deck = deck_blocks(replace(bridge, mass=m_deck), mesh)
     deck_dofs = deck.line_dofs.copy()
@@ -302,4 +297,4 @@ def assemble_track(bridge: Bridge, mesh: DeckMesh, track: Track) -> TrackAssembl
 
 def _deck_area(bridge: Bridge) -> float:
     """Deck cross-section for its axial stiffness [m^2]: given, or mass / 2500 kg/m^3."""
-    return bridge.A if getattr(bridge, "A", None) else bridge.mass / 2500.0
+    return bridge.A if bridge.A is not None else bridge.mass / 2500.0

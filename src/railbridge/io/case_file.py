@@ -220,6 +220,7 @@ def _parse_track(top: Table) -> Track | None:
         "deck_mass_includes_track": _boolean(t, "deck_mass_includes_track", True),
         "eccentricity": t.number("eccentricity", 0.0, unit="m", minimum=0.0),
         "rail_element_length": t.number("rail_element_length", None, unit="m", positive=True),
+        "deck_damping_only": _boolean(t, "deck_damping_only", True),
     }
     per_rail_seat = _boolean(t, "per_rail_seat", False)
     try:

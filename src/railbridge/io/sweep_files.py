@@ -117,6 +117,7 @@ def _track_summary(case, structure) -> dict:
         "deck_mass_includes_track": t.deck_mass_includes_track,
         "deck_mass_as_modelled_kg_per_m": structure.deck_mass_per_m,
         "eccentricity_m": t.eccentricity,
+        "deck_damping_only": t.deck_damping_only,
     }
 
 

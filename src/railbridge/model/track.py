@@ -181,6 +181,11 @@ class Track:
         Target rail element length [m]; default: the sleeper spacing (II, III; one element
         per bay, nodes at the sleepers) or 0.25 m (I: a quarter of the rail's decay length
         on Model I ballast).
+    deck_damping_only : bool
+        True (track.md interpretation 4): the bridge's Rayleigh damping acts on the deck's
+        mass and stiffness only and the track is damped by its dashpots.  False: the
+        Rayleigh matrices are those of the whole model (deck and track, as a global
+        C = alpha M + beta K would be), in addition to the dashpots.
     """
 
     model: Literal["I", "II", "III"]
@@ -190,6 +195,7 @@ class Track:
     deck_mass_includes_track: bool = True
     eccentricity: float = 0.0
     rail_element_length: float | None = None
+    deck_damping_only: bool = True
 
     def __post_init__(self):
         if self.model not in ("I", "II", "III"):
