@@ -37,8 +37,6 @@ import scipy.linalg
 
 import railbridge as rb
 from railbridge.fe.shape import add_moving_forces
-from railbridge.integrate._common import effective_factor
-from railbridge.integrate.banded import band_matvec_add, cholesky_solve_inplace
 from railbridge.solve import passage_duration
 from railbridge.sweep import sweep
 
@@ -124,50 +122,18 @@ def _floor_kernel(kb, cb, chol, f, dt, beta, gamma, n_steps, u, v, a):
     return u.sum() + v.sum() + a.sum()
 
 
-@nb.njit(cache=False)
-def _floor_with_rb_kernels(kb, cb, chol, f, dt, beta, gamma, n_steps, u, v, a):
-    """Diagnostic: the same loop, with railbridge's own banded kernels for the products and
-    the solve (tells how much of railbridge's time is the banded kernels themselves)."""
-    n = u.size
-    ut = np.empty(n)
-    vt = np.empty(n)
-    r = np.empty(n)
-    cu = (0.5 - beta) * dt * dt
-    cv = (1.0 - gamma) * dt
-    bdt2 = beta * dt * dt
-    gdt = gamma * dt
-    for _ in range(n_steps):
-        for i in range(n):
-            ut[i] = u[i] + dt * v[i] + cu * a[i]
-            vt[i] = v[i] + cv * a[i]
-            r[i] = f[i]
-        band_matvec_add(kb, ut, -1.0, r)
-        band_matvec_add(cb, vt, -1.0, r)
-        cholesky_solve_inplace(chol, r)
-        for i in range(n):
-            a[i] = r[i]
-            u[i] = ut[i] + bdt2 * r[i]
-            v[i] = vt[i] + gdt * r[i]
-    return u.sum() + v.sum() + a.sum()
-
-
-def measure_floor(structure, n_steps: int, repeat: int, kernel=None) -> float:
+def measure_floor(structure, n_steps: int, repeat: int) -> float:
     """Best seconds for ``n_steps`` floor steps on this structure's matrices."""
-    kernel = kernel or _floor_kernel
+    kernel = _floor_kernel
     sysm = structure.system
     n = sysm.n_dof
     # a constant load (the mid-span-ish DOFs) keeps the state away from zero and subnormals
     f = np.zeros(n)
     f[n // 2 - 1 : n // 2 + 1] = 1.0e5
-    if kernel is _floor_kernel:
-        # the floor works on LAPACK's own band storage and factor, independent of railbridge
-        eff = sysm.mass + NEWMARK_GAMMA * DT * sysm.damping + NEWMARK_BETA * DT * DT * sysm.stiffness
-        chol = scipy.linalg.cholesky_banded(eff, lower=False)
-        args = (sysm.stiffness, sysm.damping, chol, f, DT, NEWMARK_BETA, NEWMARK_GAMMA)
-    else:
-        chol = effective_factor(sysm, 1.0, NEWMARK_GAMMA * DT, NEWMARK_BETA * DT * DT, "newmark")
-        _, c_rows, k_rows = sysm.rows
-        args = (k_rows, c_rows, chol, f, DT, NEWMARK_BETA, NEWMARK_GAMMA)
+    # the floor works on LAPACK's own band storage and factor, independent of railbridge
+    eff = sysm.mass + NEWMARK_GAMMA * DT * sysm.damping + NEWMARK_BETA * DT * DT * sysm.stiffness
+    chol = scipy.linalg.cholesky_banded(eff, lower=False)
+    args = (sysm.stiffness, sysm.damping, chol, f, DT, NEWMARK_BETA, NEWMARK_GAMMA)
     kernel(*args, 10, np.zeros(n), np.zeros(n), np.zeros(n))  # compile
     best = math.inf
     for _ in range(repeat):
@@ -352,12 +318,13 @@ def main(argv=None) -> int:
     case = benchmark_case()
     # warm-up: loads numba's on-disk cache (or compiles) and scipy/LAPACK paths on one short run
     warm = dataclasses.replace(case, analysis=dataclasses.replace(case.analysis, free_vibration=0.1))
-    sweep(warm, speeds_kmh=[SPEEDS_KMH[-1]], keep_histories=False)
+    # 16 speeds: compiles (or loads from numba's cache) the 16-wide lockstep kernel too
+    sweep(warm, speeds_kmh=SPEEDS_KMH[-16:], keep_histories=False)
     t_start = time.perf_counter() - t_start
 
     # The sweep and the floor are measured in alternation, best of `repeat` each, so that a
     # change of machine load during the run affects both alike.
-    best_compute = best_wall = floor_s = rbk_s = math.inf
+    best_compute = best_wall = floor_s = math.inf
     res = None
     for _ in range(repeat):
         r = sweep(case)
@@ -366,7 +333,6 @@ def main(argv=None) -> int:
         res = r
         steps = sum(q.n_steps for q in r.runs)
         floor_s = min(floor_s, measure_floor(r.prepared.structure, steps, 1))
-        rbk_s = min(rbk_s, measure_floor(r.prepared.structure, steps, 1, _floor_with_rb_kernels))
     s = res.prepared.structure
     rb_us = best_compute / steps * 1e6
     env = res.envelope.of_point(case.outputs[0].name)
@@ -376,7 +342,6 @@ def main(argv=None) -> int:
     i_max = int(np.argmax(env["max_displacement_m"]))
 
     floor_us = floor_s / steps * 1e6
-    rbk_us = rbk_s / steps * 1e6
     loads_s = measure_loads(case, s, 260.0, steps, repeat)
 
     print(f"railbridge {rb.__version__}, numba {nb.__version__}, numpy {np.__version__}, {os.cpu_count()} CPUs")
@@ -387,8 +352,7 @@ def main(argv=None) -> int:
     print(f"start-up (imports excluded: case, warm-up run): {t_start:.3f} s")
     print(f"peak mid-span deflection {env['max_displacement_m'][i_max] * 1e3:.4f} mm at "
           f"{env['speed_kmh'][i_max]:g} km/h; result finite: {bool(finite)}")
-    print(f"diagnostics: ICE2 nodal-load evaluation alone {loads_s / steps * 1e6:.3f} us/step (260 km/h); "
-          f"floor loop with railbridge's banded kernels {rbk_us:.3f} us/step")
+    print(f"diagnostics: ICE2 nodal-load evaluation alone {loads_s / steps * 1e6:.3f} us/step (260 km/h)")
 
     os_res = None
     if args.opensees:

@@ -26,6 +26,7 @@ from railbridge.fe.shape import add_moving_forces
 from railbridge.fe.structure import build_structure
 from railbridge.integrate import (
     INTEGRATORS,
+    Integrator,
     LinearSystem,
     MovingForces,
     Newmark,
@@ -230,18 +231,15 @@ def test_diagonal_system(scheme):
         assert rel(h.acceleration, ref.acceleration) <= 1e-13
 
 
-def test_fallback_without_batched_kernel(beam):
+def test_scheme_without_kernel_is_refused(beam):
     @dataclasses.dataclass(frozen=True)
-    class Plain(Newmark):
-        def _batched(self, system, dt):
-            return None
+    class Bare(Integrator):
+        name = "bare"
 
     forces, states, steps = members(beam)
     obs = Observation(*beam.observe("deck", [6.0]))
-    hist = Plain().integrate_many(beam.system, forces, states, DT, steps, obs)
-    for h, f, s, n in zip(hist, forces, states, steps):
-        ref = Newmark().integrate(beam.system, f, s, DT, n, obs)
-        np.testing.assert_array_equal(h.displacement, ref.displacement)
+    with pytest.raises(NotImplementedError, match="no compiled kernel"):
+        Bare().integrate(beam.system, forces[0], states[0], DT, steps[0], obs)
 
 
 def test_validation(beam):

@@ -353,13 +353,7 @@ def integrate_many(
                 "(line_x / line_dofs must be the same for every member)"
             )
     runs = [prepare(system, f, s, dt, n, observation) for f, s, n in zip(forces, states0, n_steps)]
-    batched = integrator._batched(system, runs[0].dt)
-    if batched is None:
-        return [
-            integrator.integrate(system, f, s, dt, n, observation)
-            for f, s, n in zip(forces, states0, n_steps)
-        ]
-    kernel, prefix = batched
+    kernel, prefix = integrator._batched(system, runs[0].dt)
     for start in range(0, len(runs), width):
         group = runs[start : start + width]
         _run_batch(kernel, prefix, group, _lane_count(len(group), width))

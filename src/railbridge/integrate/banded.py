@@ -6,8 +6,8 @@ Storage is LAPACK's upper band form, the one ``scipy.linalg.cholesky_banded`` ta
 
 Factorisation happens once per run in scipy (LAPACK ``pbtrf``); the per-step work -- products
 and the two triangular solves -- is here, compiled, because a scipy call per step would cost
-more than the step's arithmetic.  The per-step kernels take flat layouts derived from the
-band storage (:func:`band_rows`, :func:`factor`).
+more than the step's arithmetic.  The kernels take flat layouts derived from the band
+storage (:func:`factor`, :func:`band_csr`).
 """
 
 from __future__ import annotations
@@ -20,9 +20,6 @@ import scipy.sparse
 from ._simd import vadd, vfma, vfms, vload, vscale, vstore, vsub, vzeros
 
 __all__ = [
-    "band_rows",
-    "band_matvec_add",
-    "band_matvec2_add",
     "cholesky_solve_inplace",
     "band_csr",
     "csr_matvec_add_many",
@@ -35,27 +32,12 @@ __all__ = [
 ]
 
 
-# Per-step kernels work on *flat* arrays with a fixed inner trip count: numba vectorises
-# such loops (5-8x faster here than indexing the 2-D band storage, whose strided inner loops
-# it does not vectorise).  The layouts:
-#   rows  (n * w,), w = 2u + 1:  rows[i*w + k] = A[i, i - u + k]   (full band, row by row)
+# Compiled solves work on a *flat* packed factor: numba vectorises loops over contiguous
+# slices, not the strided inner loops of the 2-D band storage (5-8x slower here).  Layout:
 #   chol  (n * (2u + 1),):       [ fwd (n*u) | bwd (n*u) | 1/diag (n) ] of A = U^T U, with
 #                                fwd[j*u + k] = U[j - u + k, j] (column j above the diagonal)
 #                                bwd[i*u + k] = U[i, i + 1 + k] (row i right of the diagonal)
 # Entries outside the matrix are zero, so the edge rows only shorten the loops.
-
-
-def band_rows(ab: np.ndarray) -> np.ndarray:
-    """Flat full-band row layout of the symmetric band matrix ``ab`` (see module notes)."""
-    u = ab.shape[0] - 1
-    n = ab.shape[1]
-    w = 2 * u + 1
-    rows = np.zeros((n, w))
-    for k in range(u + 1):  # k-th super-diagonal: A[i, i + k] = ab[u - k, i + k]
-        d = ab[u - k, k:]
-        rows[: n - k, u + k] = d
-        rows[k:, u - k] = d
-    return rows.ravel()
 
 
 @nb.njit(cache=True, fastmath=True, inline="always")
@@ -65,32 +47,6 @@ def _dot(a, b):
     for k in range(a.size):
         s += a[k] * b[k]
     return s
-
-
-@nb.njit(cache=True, fastmath=True)
-def band_matvec_add(rows, x, scale, out):
-    """``out += scale * A @ x`` for ``A`` in flat row layout (:func:`band_rows`)."""
-    n = x.size
-    w = rows.size // n
-    u = (w - 1) // 2
-    for i in range(n):
-        lo = max(0, u - i)
-        hi = min(w, n - i + u)
-        out[i] += scale * _dot(rows[i * w + lo : i * w + hi], x[i - u + lo : i - u + hi])
-
-
-@nb.njit(cache=True, fastmath=True)
-def band_matvec2_add(rows_a, x, rows_b, y, scale, out):
-    """``out += scale * (A @ x + B @ y)`` for two matrices of the same band layout (one pass)."""
-    n = x.size
-    w = rows_a.size // n
-    u = (w - 1) // 2
-    for i in range(n):
-        lo = max(0, u - i)
-        hi = min(w, n - i + u)
-        r0, r1 = i * w + lo, i * w + hi
-        c0, c1 = i - u + lo, i - u + hi
-        out[i] += scale * (_dot(rows_a[r0:r1], x[c0:c1]) + _dot(rows_b[r0:r1], y[c0:c1]))
 
 
 @nb.njit(cache=True, fastmath=True)

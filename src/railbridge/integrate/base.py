@@ -20,7 +20,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from .banded import band_csr, band_rows
+from .banded import band_csr
 
 __all__ = [
     "LinearSystem",
@@ -60,12 +60,6 @@ class LinearSystem:
     @property
     def n_dof(self) -> int:
         return self.mass.shape[1]
-
-    @functools.cached_property
-    def rows(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(M, C, K)`` in the flat row layout the compiled kernels take
-        (:func:`~railbridge.integrate.banded.band_rows`), built once per system."""
-        return band_rows(self.mass), band_rows(self.damping), band_rows(self.stiffness)
 
     @functools.cached_property
     def csr(self) -> tuple[np.ndarray, ...]:
@@ -196,9 +190,10 @@ class History:
 class Integrator:
     """Base class: subclasses are frozen dataclasses whose fields are the scheme's parameters.
 
-    Subclasses set ``name`` and implement :meth:`integrate`; conditionally stable schemes
-    override :meth:`critical_omega_dt`.  A scheme with a batched kernel returns it from
-    :meth:`_batched`, and :meth:`integrate_many` then runs several members in lockstep.
+    Subclasses set ``name`` and return their compiled (lane-batched) kernel from
+    :meth:`_batched`; :meth:`integrate_many` runs several members in lockstep through it and
+    :meth:`integrate` is the one-member case.  Conditionally stable schemes override
+    :meth:`critical_omega_dt`.
     """
 
     name: ClassVar[str] = ""
@@ -211,8 +206,13 @@ class Integrator:
         dt: float,
         n_steps: int,
         observation: Observation,
-    ) -> History:  # pragma: no cover - abstract
-        raise NotImplementedError
+    ) -> History:
+        """Integrate ``M a + C v + K u = F(t)`` from ``state0`` over ``n_steps`` steps.
+
+        ``state0.a`` is used as given; it should satisfy equilibrium at t = 0.  This is
+        :meth:`integrate_many` for one member: the same compiled kernel, one lane wide.
+        """
+        return self.integrate_many(system, [forces], [state0], dt, [n_steps], observation, batch_width=1)[0]
 
     def integrate_many(
         self,
@@ -254,16 +254,15 @@ class Integrator:
             self, system, forces, states0, dt, n_steps, observation, batch_width=batch_width
         )
 
-    def _batched(self, system: LinearSystem, dt: float):
-        """``(kernel, leading_args)`` of the scheme's batched kernel for this system and step
-        (factors computed here, once for all members), or None if it has none, in which case
-        :meth:`integrate_many` calls :meth:`integrate` per member.
+    def _batched(self, system: LinearSystem, dt: float):  # pragma: no cover - abstract
+        """``(kernel, leading_args)`` of the scheme's compiled kernel for this system and step
+        (factors computed here, once for all members).
 
         The kernel is called as ``kernel(*leading_args, n_steps, line_x, line_dofs, pos0s,
         values_s, speeds, u, v, a, obs_idx, obs_w, disps, accs, fu, fv, fa, lanes)`` on a
         lane-interleaved batch (see :func:`railbridge.integrate._common.integrate_many`).
         """
-        return None
+        raise NotImplementedError(f"{type(self).__name__} has no compiled kernel")
 
     def critical_omega_dt(self, zeta: float = 0.0) -> float:
         """Largest stable ``omega * dt`` for a mode of damping ratio ``zeta``; inf if none."""

@@ -33,74 +33,16 @@ import numba as nb
 import numpy as np
 
 from ..errors import CaseError
-from ..fe.shape import add_moving_forces
-from ._common import effective_factor, load_windows, loads_many, observe, prepare, record_many
+from ._common import effective_factor, load_windows, loads_many, record_many
 from .banded import (
-    band_matvec2_add,
-    band_matvec_add,
-    cholesky_solve_inplace,
     cholesky_solve_many,
     csr_matvec2_add_many,
     csr_matvec_add_many,
     factor_profile,
 )
-from .base import History, Integrator, LinearSystem, MovingForces, Observation, State
+from .base import Integrator, LinearSystem
 
 __all__ = ["Bathe"]
-
-
-@nb.njit(cache=True)
-def _bathe_kernel(
-    mb, cb, kb, chol1, chol2, gamma, dt, n_steps,
-    line_x, line_dofs, pos0, values, speed,
-    u, v, a, obs_idx, obs_w, disp, acc,
-):  # fmt: skip
-    """All steps of the composite scheme; ``u, v, a`` are overwritten in place."""
-    n = u.size
-    f = np.zeros(n)
-    w1 = np.empty(n)
-    w2 = np.empty(n)
-    dx = np.empty(n)
-    dv = np.empty(n)
-    rhs = np.empty(n)
-    observe(obs_idx, obs_w, u, disp, 0)
-    observe(obs_idx, obs_w, a, acc, 0)
-    h = gamma * dt
-    c2 = -1.0 / (gamma * (1.0 - gamma) * dt)
-    c3 = (2.0 - gamma) / ((1.0 - gamma) * dt)
-    for step in range(n_steps):
-        t0 = step * dt
-        # sub-step 1: trapezoidal rule to t0 + h
-        for i in range(n):
-            f[i] = 0.0
-        add_moving_forces(t0 + h, line_x, line_dofs, pos0, values, speed, f)
-        for i in range(n):
-            rhs[i] = f[i]
-            w1[i] = v[i] + 0.5 * h * a[i]
-            w2[i] = u[i] + h * v[i] + 0.25 * h * h * a[i]
-        band_matvec2_add(cb, w1, kb, w2, -1.0, rhs)
-        cholesky_solve_inplace(chol1, rhs)
-        for i in range(n):
-            dv[i] = 0.5 * h * (a[i] + rhs[i])
-            dx[i] = h * v[i] + 0.25 * h * h * (a[i] + rhs[i])
-        # sub-step 2: three-point backward Euler to t1, unknown d = x1 - x0
-        for i in range(n):
-            f[i] = 0.0
-        add_moving_forces((step + 1) * dt, line_x, line_dofs, pos0, values, speed, f)
-        for i in range(n):
-            rhs[i] = f[i]
-            w1[i] = c2 * dx[i]
-            w2[i] = c2 * dv[i] + c3 * c2 * dx[i] - c3 * v[i]
-        band_matvec2_add(kb, u, cb, w1, -1.0, rhs)
-        band_matvec_add(mb, w2, -1.0, rhs)
-        cholesky_solve_inplace(chol2, rhs)
-        for i in range(n):
-            v1 = c2 * dx[i] + c3 * rhs[i]
-            a[i] = c2 * dv[i] + c3 * (v1 - v[i])
-            u[i] = u[i] + rhs[i]
-            v[i] = v1
-        observe(obs_idx, obs_w, u, disp, step + 1)
-        observe(obs_idx, obs_w, a, acc, step + 1)
 
 
 @nb.njit(cache=True, nogil=True)
@@ -109,7 +51,7 @@ def _bathe_kernel_many(
     n_steps, line_x, line_dofs, pos0s, values_s, speeds,
     u, v, a, obs_idx, obs_w, disps, accs, fu, fv, fa, lanes,
 ):  # fmt: skip
-    """:func:`_bathe_kernel` for ``B = len(lanes)`` lane-interleaved members; member ``b``
+    """All steps of the Bathe composite scheme (module docstring) for ``B = len(lanes)`` lane-interleaved members; member ``b``
     runs ``n_steps[b]`` steps (-1: padding lane) and ends in ``fu, fv, fa``."""
     size = u.size
     f = np.zeros(size)
@@ -180,34 +122,13 @@ class Bathe(Integrator):
                 key="analysis.gamma",
             )
 
-    def integrate(
-        self,
-        system: LinearSystem,
-        forces: MovingForces,
-        state0: State,
-        dt: float,
-        n_steps: int,
-        observation: Observation,
-    ) -> History:
-        """Integrate ``M a + C v + K u = F(t)`` from ``state0`` (see :class:`.Integrator`)."""
-        run = prepare(system, forces, state0, dt, n_steps, observation)
-        _bathe_kernel(
-            *self._kernel_args(system, run.dt), run.n_steps, *run.forces_args(),
-            run.u, run.v, run.a, run.obs_idx, run.obs_w, run.displacement, run.acceleration,
-        )  # fmt: skip
-        return run.history(self.name)
 
-    def _kernel_args(self, system: LinearSystem, dt: float) -> tuple:
-        """Leading arguments of both kernels: matrices, the two factors, gamma, ``dt``."""
+    def _batched(self, system: LinearSystem, dt: float):
         g = self.gamma
         h = g * dt
         c3 = (2.0 - g) / ((1.0 - g) * dt)
         chol1 = effective_factor(system, 1.0, 0.5 * h, 0.25 * h * h, self.name)
         chol2 = effective_factor(system, c3 * c3, c3, 1.0, self.name)
-        return (*system.rows, chol1, chol2, g, dt)
-
-    def _batched(self, system: LinearSystem, dt: float):
-        _, _, _, chol1, chol2, g, dt = self._kernel_args(system, dt)
         n = system.n_dof
         prof1, prof2 = factor_profile(chol1, n), factor_profile(chol2, n)
         return _bathe_kernel_many, (*system.csr, chol1, prof1, chol2, prof2, g, dt)

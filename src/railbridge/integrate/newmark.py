@@ -34,71 +34,16 @@ import numba as nb
 import numpy as np
 
 from ..errors import CaseError
-from ..fe.shape import add_moving_forces
-from ._common import effective_factor, load_windows, loads_many, observe, prepare, record_many
+from ._common import effective_factor, load_windows, loads_many, record_many
 from .banded import (
-    band_matvec2_add,
-    band_matvec_add,
-    cholesky_solve_inplace,
     cholesky_solve_many,
     csr_matvec2_add_many,
     csr_matvec_add_many,
     factor_profile,
 )
-from .base import History, Integrator, LinearSystem, MovingForces, Observation, State
+from .base import Integrator, LinearSystem
 
 __all__ = ["AlphaCoefficients", "Newmark", "HHTAlpha", "GeneralizedAlpha", "CentralDifference"]
-
-
-@nb.njit(cache=True)
-def _alpha_kernel(
-    mb, cb, kb, chol, beta, gamma, am, af, dt, n_steps,
-    line_x, line_dofs, pos0, values, speed,
-    u, v, a, obs_idx, obs_w, disp, acc,
-):  # fmt: skip
-    """All steps of the generalized-alpha family; ``u, v, a`` are overwritten in place."""
-    n = u.size
-    f0 = np.zeros(n)
-    f1 = np.zeros(n)
-    ut = np.empty(n)
-    vt = np.empty(n)
-    wk = np.empty(n)
-    wc = np.empty(n)
-    rhs = np.empty(n)
-    add_moving_forces(0.0, line_x, line_dofs, pos0, values, speed, f0)
-    observe(obs_idx, obs_w, u, disp, 0)
-    observe(obs_idx, obs_w, a, acc, 0)
-    cu = (0.5 - beta) * dt * dt
-    cv = (1.0 - gamma) * dt
-    bdt2 = beta * dt * dt
-    gdt = gamma * dt
-    bf = 1.0 - af
-    for step in range(n_steps):
-        for i in range(n):
-            f1[i] = 0.0
-        # t from the step index, not by accumulation, so that long runs do not drift
-        add_moving_forces((step + 1) * dt, line_x, line_dofs, pos0, values, speed, f1)
-        for i in range(n):
-            ut[i] = u[i] + dt * v[i] + cu * a[i]
-            vt[i] = v[i] + cv * a[i]
-            rhs[i] = bf * f1[i] + af * f0[i]
-        if af != 0.0:
-            for i in range(n):
-                wk[i] = bf * ut[i] + af * u[i]
-                wc[i] = bf * vt[i] + af * v[i]
-            band_matvec2_add(kb, wk, cb, wc, -1.0, rhs)
-        else:
-            band_matvec2_add(kb, ut, cb, vt, -1.0, rhs)
-        if am != 0.0:
-            band_matvec_add(mb, a, -am, rhs)
-        cholesky_solve_inplace(chol, rhs)
-        for i in range(n):
-            a[i] = rhs[i]
-            u[i] = ut[i] + bdt2 * rhs[i]
-            v[i] = vt[i] + gdt * rhs[i]
-        f0, f1 = f1, f0
-        observe(obs_idx, obs_w, u, disp, step + 1)
-        observe(obs_idx, obs_w, a, acc, step + 1)
 
 
 @nb.njit(cache=True, nogil=True)
@@ -107,8 +52,9 @@ def _alpha_kernel_many(
     n_steps, line_x, line_dofs, pos0s, values_s, speeds,
     u, v, a, obs_idx, obs_w, disps, accs, fu, fv, fa, lanes,
 ):  # fmt: skip
-    """:func:`_alpha_kernel` for ``B = len(lanes)`` lane-interleaved members; member ``b``
-    runs ``n_steps[b]`` steps (-1: padding lane) and ends in ``fu, fv, fa``."""
+    """All steps of the generalized-alpha family (module docstring) for ``B = len(lanes)``
+    lane-interleaved members; member ``b`` runs ``n_steps[b]`` steps (-1: padding lane) and
+    ends in ``fu, fv, fa``."""
     size = u.size
     f0 = np.zeros(size)
     f1 = np.zeros(size)
@@ -163,43 +109,19 @@ class AlphaCoefficients(NamedTuple):
 
 @dataclass(frozen=True)
 class _AlphaFamily(Integrator):
-    """Shared ``integrate`` of the schemes that reduce to :func:`_alpha_kernel`."""
+    """Shared kernel arguments of the schemes that reduce to :func:`_alpha_kernel_many`."""
 
     def coefficients(self) -> AlphaCoefficients:  # pragma: no cover - abstract
         raise NotImplementedError
 
-    def integrate(
-        self,
-        system: LinearSystem,
-        forces: MovingForces,
-        state0: State,
-        dt: float,
-        n_steps: int,
-        observation: Observation,
-    ) -> History:
-        """Integrate ``M a + C v + K u = F(t)`` from ``state0`` (see :class:`.Integrator`).
 
-        ``state0.a`` is used as given; it should satisfy equilibrium at t = 0.
-        """
-        run = prepare(system, forces, state0, dt, n_steps, observation)
-        _alpha_kernel(
-            *self._kernel_args(system, run.dt), run.n_steps, *run.forces_args(),
-            run.u, run.v, run.a, run.obs_idx, run.obs_w, run.displacement, run.acceleration,
-        )  # fmt: skip
-        return run.history(self.name)
-
-    def _kernel_args(self, system: LinearSystem, dt: float) -> tuple:
-        """Leading arguments of both kernels: matrices, factor, coefficients, ``dt``."""
+    def _batched(self, system: LinearSystem, dt: float):
         beta, gamma, am, af = self.coefficients()
         chol = effective_factor(
             system, 1.0 - am, (1.0 - af) * gamma * dt, (1.0 - af) * beta * dt * dt, self.name
         )
-        return (*system.rows, chol, beta, gamma, am, af, dt)
-
-    def _batched(self, system: LinearSystem, dt: float):
-        _, _, _, chol, *coefficients = self._kernel_args(system, dt)
         prof = factor_profile(chol, system.n_dof)
-        return _alpha_kernel_many, (*system.csr, chol, prof, *coefficients)
+        return _alpha_kernel_many, (*system.csr, chol, prof, beta, gamma, am, af, dt)
 
 
 def _newmark_critical(beta: float, gamma: float, zeta: float) -> float:

@@ -29,67 +29,18 @@ import numba as nb
 import numpy as np
 
 from ..errors import CaseError
-from ..fe.shape import add_moving_forces
-from ._common import (
-    effective_factor,
-    load_windows,
-    loads_many,
-    observe,
-    prepare,
-    record_many,
-    spectral_radius,
-)
+from ._common import effective_factor, load_windows, loads_many, record_many, spectral_radius
 from .banded import (
-    band_matvec2_add,
-    cholesky_solve_inplace,
     cholesky_solve_many,
     csr_matvec2_add_many,
     factor_profile,
 )
-from .base import History, Integrator, LinearSystem, MovingForces, Observation, State
+from .base import Integrator, LinearSystem
 
 __all__ = ["WilsonTheta"]
 
 # Unconditional stability holds for theta >= 1.366 (the literature rounds to 1.37).
 THETA_UNCONDITIONAL = 1.37
-
-
-@nb.njit(cache=True)
-def _wilson_kernel(
-    mb, cb, kb, chol, theta, dt, n_steps,
-    line_x, line_dofs, pos0, values, speed,
-    u, v, a, obs_idx, obs_w, disp, acc,
-):  # fmt: skip
-    """All steps of Wilson-theta; ``u, v, a`` are overwritten in place."""
-    n = u.size
-    f0 = np.zeros(n)
-    f1 = np.zeros(n)
-    wk = np.empty(n)
-    wc = np.empty(n)
-    rhs = np.empty(n)
-    add_moving_forces(0.0, line_x, line_dofs, pos0, values, speed, f0)
-    observe(obs_idx, obs_w, u, disp, 0)
-    observe(obs_idx, obs_w, a, acc, 0)
-    tau = theta * dt
-    for step in range(n_steps):
-        for i in range(n):
-            f1[i] = 0.0
-        add_moving_forces((step + 1) * dt, line_x, line_dofs, pos0, values, speed, f1)
-        for i in range(n):
-            rhs[i] = f0[i] + theta * (f1[i] - f0[i])
-            wc[i] = v[i] + 0.5 * tau * a[i]
-            wk[i] = u[i] + tau * v[i] + tau * tau / 3.0 * a[i]
-        band_matvec2_add(kb, wk, cb, wc, -1.0, rhs)
-        cholesky_solve_inplace(chol, rhs)
-        for i in range(n):
-            a0 = a[i]
-            a1 = a0 + (rhs[i] - a0) / theta
-            u[i] = u[i] + dt * v[i] + dt * dt / 6.0 * (a1 + 2.0 * a0)
-            v[i] = v[i] + 0.5 * dt * (a0 + a1)
-            a[i] = a1
-        f0, f1 = f1, f0
-        observe(obs_idx, obs_w, u, disp, step + 1)
-        observe(obs_idx, obs_w, a, acc, step + 1)
 
 
 @nb.njit(cache=True, nogil=True)
@@ -98,7 +49,7 @@ def _wilson_kernel_many(
     n_steps, line_x, line_dofs, pos0s, values_s, speeds,
     u, v, a, obs_idx, obs_w, disps, accs, fu, fv, fa, lanes,
 ):  # fmt: skip
-    """:func:`_wilson_kernel` for ``B = len(lanes)`` lane-interleaved members; member ``b``
+    """All steps of Wilson-theta (module docstring) for ``B = len(lanes)`` lane-interleaved members; member ``b``
     runs ``n_steps[b]`` steps (-1: padding lane) and ends in ``fu, fv, fa``."""
     size = u.size
     f0 = np.zeros(size)
@@ -198,30 +149,9 @@ class WilsonTheta(Integrator):
             return math.inf
         return _wilson_critical(self.theta, float(zeta))
 
-    def integrate(
-        self,
-        system: LinearSystem,
-        forces: MovingForces,
-        state0: State,
-        dt: float,
-        n_steps: int,
-        observation: Observation,
-    ) -> History:
-        """Integrate ``M a + C v + K u = F(t)`` from ``state0`` (see :class:`.Integrator`)."""
-        run = prepare(system, forces, state0, dt, n_steps, observation)
-        _wilson_kernel(
-            *self._kernel_args(system, run.dt), run.n_steps, *run.forces_args(),
-            run.u, run.v, run.a, run.obs_idx, run.obs_w, run.displacement, run.acceleration,
-        )  # fmt: skip
-        return run.history(self.name)
-
-    def _kernel_args(self, system: LinearSystem, dt: float) -> tuple:
-        """Leading arguments of both kernels: matrices, factor, theta, ``dt``."""
-        tau = self.theta * dt
-        chol = effective_factor(system, 1.0, 0.5 * tau, tau * tau / 6.0, self.name)
-        return (*system.rows, chol, self.theta, dt)
 
     def _batched(self, system: LinearSystem, dt: float):
-        _, _, _, chol, theta, dt = self._kernel_args(system, dt)
+        tau = self.theta * dt
+        chol = effective_factor(system, 1.0, 0.5 * tau, tau * tau / 6.0, self.name)
         prof = factor_profile(chol, system.n_dof)
-        return _wilson_kernel_many, (*system.csr, chol, prof, theta, dt)
+        return _wilson_kernel_many, (*system.csr, chol, prof, self.theta, dt)
