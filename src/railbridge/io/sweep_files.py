@@ -97,6 +97,7 @@ def _geometry(structure) -> dict:
         "track_model": "none" if t is None else t.model,
         "deck_x": structure.mesh.x.round(6).tolist(),
         "supports": structure.mesh.x[structure.mesh.support_nodes].tolist(),
+        "elastic_supports": [k is not None for k in structure.bridge.support_stiffness],
         "rail_x": [float(structure.running_x[0]), float(structure.running_x[-1])],
         "sleepers": structure.point_layers["sleeper"][0].round(6).tolist() if "sleeper" in structure.point_layers else [],
         "approach_length": 0.0 if t is None else t.approach_length,

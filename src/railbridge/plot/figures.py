@@ -209,7 +209,13 @@ def model_figure(geometry: dict, *, title: str = "") -> Figure:
     y_deck = 0.0
     ax.plot([0, L], [y_deck, y_deck], color="C0", lw=4, solid_capstyle="butt", label="deck (beam elements)")
     ax.plot(deck_x, np.full(deck_x.size, y_deck), "|", color="C0", ms=8)
-    ax.plot(supports, np.full(supports.size, y_deck - 0.25), "^", color="k", ms=10, label="supports")
+    elastic = np.asarray(geometry.get("elastic_supports", [False] * supports.size), dtype=bool)
+    ax.plot(supports[~elastic], np.full((~elastic).sum(), y_deck - 0.25), "^", color="k", ms=10, label="supports")
+    if elastic.any():
+        for x in supports[elastic]:
+            _spring(ax, x, y_deck - 0.55, y_deck - 0.05, color="k", lw=1.0)
+        ax.plot(supports[elastic], np.full(elastic.sum(), y_deck - 0.6), "^", color="k", mfc="w", ms=10,
+                label="elastic supports")
     levels = {"I": {"rail": 1.5}, "II": {"sleeper": 1.2, "rail": 2.2}, "III": {"ballast": 1.0, "sleeper": 1.9, "rail": 2.8}}
     if model in levels:
         lv = levels[model]
