@@ -1,16 +1,12 @@
 """Wrapper logic shared by every integrator: validation, set-up, results, amplification.
 
-Each scheme's ``integrate`` is a thin facade: :func:`prepare` checks the inputs and builds
-the flat arrays the compiled kernel works on, :func:`effective_factor` combines and factors
-the effective matrix once, the kernel runs all steps, and :meth:`Run.history` packs the
-result.  The kernels record observations with :func:`observe`.
-
-:func:`integrate_many` is the one batched mechanism behind every scheme's
-``Integrator.integrate_many``: it validates each member like ``integrate`` does, groups
-consecutive members into batches of :data:`BATCH_WIDTH`, packs each batch lane-interleaved
-(entry ``i`` of member ``b`` at ``[i * B + b]``, see :mod:`._simd`) and runs the scheme's
-batched kernel, which evaluates loads with :func:`loads_many` and records with
-:func:`record_many`.
+:func:`integrate_many` is the one mechanism behind every scheme's ``integrate_many`` (and so
+``integrate``, its one-member case): :func:`prepare` checks each member's inputs and builds
+the arrays the compiled kernel works on, :func:`effective_factor` combines and factors the
+effective matrix once, consecutive members are grouped into batches of :data:`BATCH_WIDTH`,
+packed lane-interleaved (entry ``i`` of member ``b`` at ``[i * B + b]``, see :mod:`._simd`)
+and run through the scheme's kernel, which evaluates loads with :func:`loads_many` and
+records with :func:`record_many`; :meth:`Run.history` packs each member's result.
 
 :func:`amplification_matrix` drives a scheme's *real* ``integrate`` (hence its compiled
 kernel) one step on a 1-DOF system, so the spectral properties tested are those of the code
@@ -79,10 +75,6 @@ class Run:
     obs_w: np.ndarray
     displacement: np.ndarray
     acceleration: np.ndarray
-
-    def forces_args(self) -> tuple:
-        """The load arguments of :func:`railbridge.fe.shape.add_moving_forces`."""
-        return (self.line_x, self.line_dofs, self.pos0, self.values, self.speed)
 
     def history(self, name: str) -> History:
         """The result, once the kernel has run."""
