@@ -17,6 +17,14 @@ from test_bad_inputs import BASE, TRACK, _call, _tree, edit, workspace  # noqa: 
 #: A valid deck with torsion and one eccentric line (the reference deck as a box).
 TORSION = edit(BASE, "mass = 21080.0          # kg/m", "mass = 21080.0\nGJ = 5e10\npolar_mass = 4e5")
 LINES = edit(TORSION, "[train]", '[[lines]]\nname = "up"\ny = 2.5\n\n[train]')
+#: Two tracks: the case's [track] (Model III) under "up", its own Model I under "down".
+TWO = edit(edit(TRACK, "mass = 21080.0          # kg/m", "mass = 21080.0\nGJ = 5e10\npolar_mass = 4e5"), "[train]",
+           '[[lines]]\nname = "up"\ny = 2.5\n\n[[lines]]\nname = "down"\ny = -2.5\n[lines.track]\nmodel = "I"\n\n'
+           '[train]')
+#: Two trains meeting: ICE2 forward on "up", ICE2 reverse on "down" 0.2 s later.
+MEET = edit(edit(LINES, 'y = 2.5\n\n[train]', 'y = 2.5\n\n[[lines]]\nname = "down"\ny = -2.5\n\n[[trains]]'),
+            'model = "moving-loads"\n', 'model = "moving-loads"\n\n[[trains]]\nname = "ICE2"\nline = "down"\n'
+                                         'direction = "reverse"\ndelay_s = 0.2\n')
 SWEEP = ("sweep", "bad.toml", "--out", "prev", "--no-plots", "--workers", "1")
 
 
@@ -76,6 +84,49 @@ CASES = [
     ("train-delay-negative", train("delay_s = -1.0"), ["train.delay_s", ">= 0"]),
     ("train-delay-hours", train("delay_s = 7200.0"), ["train.delay_s", "hour"]),
     ("vehicles-off-axis-bare", edit(LINES, 'model = "moving-loads"', 'model = "sprung-mass"'), ["train.model", "without a track"]),
+    ("line-track-none-beside-tracks", edit(TWO, '[lines.track]\nmodel = "I"', '[lines.track]\nmodel = "none"'),
+     ["lines[1].track.model", "no track", "'up'"]),
+    ("line-track-damping-disagrees", edit(TWO, '[lines.track]\nmodel = "I"', '[lines.track]\nmodel = "I"\n'
+                                            'deck_damping_only = false'),
+     ["lines[1].track.deck_damping_only", "agree"]),
+    ("line-track-model-word", edit(TWO, '[lines.track]\nmodel = "I"', '[lines.track]\nmodel = "IV"'),
+     ["lines[1].track.model", "IV"]),
+    ("line-track-unknown-key", edit(TWO, '[lines.track]\nmodel = "I"', '[lines.track]\nmodel = "I"\nK_xx = 1e8'),
+     ["lines[1].track.K_xx", "unknown key"]),
+    ("line-track-irregularity", edit(TWO, '[lines.track]\nmodel = "I"', '[lines.track]\nmodel = "I"\n'
+                                        '[lines.track.irregularity]\nkind = "points"\nx = [10.0, 11.0, 12.0]\nr = [0.0, 0.001, 0.0]'),
+     ["lines[1].track.irregularity", "once"]),
+    ("lines-polar-mass-below-tracks", edit(TWO, "polar_mass = 4e5", "polar_mass = 5e3"),
+     ["polar mass", "5000 kg m^2/m", "deck_mass_includes_track"]),
+    ("lines-on-a-chain", edit(edit(edit(TWO, "GJ = 5e10\npolar_mass = 4e5", ""), "y = 2.5", "y = 0.0"),
+                              "spans = [23.5]          # m", "spans = [23.5, 23.5]\njoints = true"),
+     ["several lines", "chain of decks"]),
+    ("trains-and-train", MEET + '\n[train]\nname = "ICE2"\n', ["trains", "not both"]),
+    ("trains-model-differs", edit(MEET, 'line = "down"', 'line = "down"\nmodel = "sprung-mass"'),
+     ["trains[1].model", "same model"]),
+    ("trains-line-unknown", edit(MEET, 'line = "down"', 'line = "across"'), ["trains[1].line", "across"]),
+    ("trains-name-unknown", edit(MEET, 'name = "ICE2"\nline = "down"', 'name = "ICE9"\nline = "down"'),
+     ["trains[1].name", "ICE9"]),
+    ("trains-direction-word", edit(MEET, 'direction = "reverse"', 'direction = "back"'),
+     ["trains[1].direction", "reverse"]),
+    ("trains-delay-negative", edit(MEET, "delay_s = 0.2", "delay_s = -0.2"), ["trains[1].delay_s", ">= 0"]),
+    ("trains-too-many", MEET + '\n[[trains]]\nname = "ICE2"\n' * 4, ["trains", "at most 4"]),
+    ("trains-vehicles", edit(edit(edit(MEET, 'model = "moving-loads"', 'model = "sprung-mass"'), 'line = "down"',
+                                  'line = "down"\nmodel = "sprung-mass"'), '[track]\nmodel = "none"',
+                             '[track]\nmodel = "III"'), ["trains[0].model", "2 trains", "moving loads only"]),
+    ("train-reverse-vehicles", edit(edit(BASE, 'model = "moving-loads"', 'model = "sprung-mass"\n'
+                                                                       'direction = "reverse"'), "", ""),
+     ["train.model", "reverse", "moving loads only"]),
+    ("trains-accelerating", edit(MEET, "free_vibration = 1.0", "free_vibration = 1.0\ntrain_acceleration = -0.5"),
+     ["trains", "train_acceleration"]),
+    ("trains-modal", edit(MEET, 'integrator = "newmark"  # average acceleration (beta = 1/4, gamma = 1/2)',
+                          'solver = "modal"'), ["trains", "solver = \"fe\""]),
+    ("output-outside-line-rail", edit(TWO, '[lines.track]\nmodel = "I"', '[lines.track]\nmodel = "I"\n'
+                                        'approach_length = 10.0') + '\n[[output]]\nname = "r"\nx = -14.0\n'
+                                                                      'layer = "rail"\ny = -2.5\n',
+     ["output 'r'", "outside the rail of line 'down'"]),
+    ("output-sleeper-on-model-I-line", TWO + '\n[[output]]\nname = "s"\nx = 3.0\nlayer = "sleeper"\ny = -2.5\n',
+     ["sleeper", "model I"]),
     ("der-eccentric", edit(LINES, 'integrator = "newmark"  # average acceleration (beta = 1/4, gamma = 1/2)', 'solver = "der"'), ["analysis.solver", "torsional modes"]),
     ("lir-eccentric-output", output("y = 6.0", edit(TORSION, 'integrator = "newmark"  # average acceleration (beta = 1/4, gamma = 1/2)', 'solver = "lir"')),
      ["analysis.solver", "output 'edge' at y = 6 m"]),
@@ -105,6 +156,13 @@ def test_valid_torsion_cases_are_accepted():
     assert case.bridge.has_torsion and not case.lines
     case = parse_case(tomllib.loads(LINES))
     assert case.lines[0].y == 2.5 and case.train_runs[0].line == "up"
+    case = parse_case(tomllib.loads(MEET))
+    assert [(r.train.name, r.line, r.direction, r.delay_s) for r in case.runs] == [
+        ("ICE2", "up", "forward", 0.0), ("ICE2", "down", "reverse", 0.2)]
+    assert case.train is case.runs[0].train
+    case = parse_case(tomllib.loads(TWO))
+    assert [(ln.name, ln.y, ln.track.model) for ln in case.lines] == [("up", 2.5, "III"), ("down", -2.5, "I")]
+    assert case.track is case.lines[0].track
     case = parse_case(tomllib.loads(output("y = 6.0")))
     assert case.outputs[-1].y == 6.0
     case = parse_case(tomllib.loads(bridge('support_torsional_stiffness = ["fork", 1e10]')))

@@ -23,7 +23,7 @@ if TYPE_CHECKING:
     from .model.case import Case
     from .model.profile import Profile
 
-__all__ = ["Passage", "passage", "passages", "speed_ms", "passage_duration", "entry_position", "start_position",
+__all__ = ["Passage", "TrainLoads", "train_loads", "several_trains", "passage", "passages", "speed_ms", "line_track", "passage_duration", "entry_position", "start_position",
            "vehicle_window", "VEHICLE_WINDOW_APPROACH", "surface_kinks", "line_kinks"]
 
 #: Track [m] on each approach that vehicle results are reported for (the embankment-bridge
@@ -58,6 +58,9 @@ class Passage:
         Time steps of ``case.analysis.dt`` from t = 0 to the end of the record.
     t_last_axle_off : float
         When the last axle leaves the bridge [s] (:func:`passage_duration`).
+    trains : tuple of TrainLoads
+        Several trains (or one reversed or delayed, :func:`several_trains`): each train's
+        loads, ``pos0`` and ``loads`` then the first's; empty: the one train above.
     """
 
     speed_kmh: float
@@ -67,6 +70,60 @@ class Passage:
     loads: np.ndarray
     n_steps: int
     t_last_axle_off: float
+    trains: tuple = ()
+
+
+@dataclass(frozen=True)
+class TrainLoads:
+    """One train of a passage with several (or one reversed or delayed): its ``line``, axle
+    positions ``pos0`` [m] at t = 0 (its delay included: an axle not yet on the running
+    surface is outside it), ``loads`` [N] and signed ``speed`` [m/s] (negative: reverse,
+    in -x).  The line's lateral position ``y`` [m]."""
+
+    line: str
+    y: float
+    pos0: np.ndarray
+    loads: np.ndarray
+    speed: float
+
+
+def several_trains(case: Case) -> bool:
+    """True when the case's trains are not one train forward from t = 0 (several trains, or
+    one reversed or delayed): its passages then carry :attr:`Passage.trains`."""
+    runs = case.train_runs
+    return len(runs) > 1 or runs[0].reverse or runs[0].delay_s != 0.0
+
+
+def _lead(case: Case, line: str, v: float) -> float:
+    """Where a train of moving loads on ``line`` has its leading axle when it enters [m]:
+    the start of that line's modelled running surface (:func:`start_position`'s rule)."""
+    track = case.line(line).track
+    if track is not None:
+        return -track.approach_length
+    return -v * case.analysis.dt if case.bridge.left_end_moves else 0.0
+
+
+def train_loads(case: Case, v: float) -> tuple[TrainLoads, ...]:
+    """Every train of ``case`` at speed ``v`` [m/s]: a forward train enters the left end of
+    its line's running surface ``delay_s`` after t = 0, a reverse one its right end, the
+    mirror image of a forward train about the deck's middle (the approaches are equally
+    long at both ends)."""
+    L = case.bridge.length
+    out = []
+    for r in case.train_runs:
+        fwd = _lead(case, r.line, v) - r.train.offsets - v * r.delay_s
+        pos0, speed = (L - fwd, -v) if r.reverse else (fwd, v)
+        out.append(TrainLoads(r.line, case.line(r.line).y, np.ascontiguousarray(pos0, dtype=float),
+                              np.asarray(r.train.loads, dtype=float), speed))
+    return tuple(out)
+
+
+def line_track(case: Case):
+    """The track of the line the case's (first) train runs on (:attr:`Case.track` for a case
+    without lines): where its wheels run, which approaches it crosses."""
+    if not case.lines:
+        return case.track
+    return case.line(case.train_runs[0].line).track
 
 
 def passage(case: Case, speed_kmh: float) -> Passage:
@@ -74,6 +131,9 @@ def passage(case: Case, speed_kmh: float) -> Passage:
     v = speed_ms(speed_kmh)
     t_off, t_end = passage_duration(case, v)
     n_steps = int(math.ceil(t_end / case.analysis.dt - 1e-9))
+    if several_trains(case):
+        trains = train_loads(case, v)
+        return Passage(float(speed_kmh), v, 0.0, trains[0].pos0, trains[0].loads, n_steps, t_off, trains)
     return Passage(float(speed_kmh), v, case.analysis.train_acceleration, start_position(case, v) - case.train.offsets,
                    case.train.loads, n_steps, t_off)
 
@@ -91,9 +151,10 @@ def vehicle_window(case: Case) -> tuple[float, float]:
     end, an artificial change of support stiffness whose transient is no result.  The window
     does not grow with the approach, so results do not depend on how much approach is
     modelled."""
-    if case.track is None:
+    track = line_track(case)
+    if track is None:
         return 0.0, case.bridge.length
-    half = min(case.track.approach_length / 2, VEHICLE_WINDOW_APPROACH)
+    half = min(track.approach_length / 2, VEHICLE_WINDOW_APPROACH)
     return -half, case.bridge.length + half
 
 
@@ -105,7 +166,7 @@ def surface_kinks(case: Case, profile: Profile) -> tuple[tuple[float, str], ...]
     (the rail spans the joint); and the kinks of the irregularity
     (:meth:`~railbridge.model.profile.Profile.kinks`) wherever they are."""
     out = []
-    if case.track is None:
+    if line_track(case) is None:
         out += [(0.0, "deck end"), (case.bridge.length, "deck end")]
         for a, b in case.bridge.gaps:
             out += [(a, "deck joint")] + ([(b, "deck joint")] if b > a else [])
@@ -117,7 +178,7 @@ def line_kinks(case: Case, profile: Profile) -> np.ndarray | None:
     """The kinks a vehicle kernel crosses with an impact inside the running line [m]: the
     profile's, and without a track the deck joints of a chain of decks; None when that is
     the profile's alone (the kernel's default)."""
-    if case.track is not None or not case.bridge.has_joints:
+    if line_track(case) is not None or not case.bridge.has_joints:
         return None
     joints = [x for x, what in surface_kinks(case, profile) if what == "deck joint"]
     return np.unique(np.concatenate([np.asarray(joints, dtype=float), profile.kinks()]))
@@ -126,7 +187,8 @@ def line_kinks(case: Case, profile: Profile) -> np.ndarray | None:
 def entry_position(case: Case) -> float:
     """Where the leading axle is at t = 0 [m]: the start of the modelled running surface
     (the left end of the left approach with a track, else the deck's left end)."""
-    return -case.track.approach_length if case.track is not None else 0.0
+    track = line_track(case)
+    return -track.approach_length if track is not None else 0.0
 
 
 def start_position(case: Case, speed_ms: float) -> float:
@@ -147,9 +209,10 @@ def start_position(case: Case, speed_ms: float) -> float:
     accelerations of up to 2.7 m/s^2 at L/8 from the modal solver's partial sums of M^-1,
     more than the passage's true peak; tests/test_modal_solver.py)."""
     lead = entry_position(case)
-    if case.track is None and not case.interaction and case.bridge.left_end_moves:
+    track = line_track(case)
+    if track is None and not case.interaction and case.bridge.left_end_moves:
         return lead - speed_ms * case.analysis.dt
-    if case.track is None or not case.interaction:
+    if track is None or not case.interaction:
         return lead
     step = speed_ms * case.analysis.dt
     return -math.ceil(-lead / step - 1e-9) * step
@@ -162,6 +225,10 @@ def passage_duration(case: Case, speed_ms: float) -> tuple[float, float]:
     ends ``free_vibration`` after the stop (the bridge carries it statically from then on)."""
     from .fe.travel import stop_time, time_to_travel
 
+    if several_trains(case):  # at constant speed: the last train's last axle off the deck
+        off = max(r.delay_s + (case.bridge.length - _lead(case, r.line, speed_ms) + r.train.length) / speed_ms
+                  for r in case.train_runs)
+        return off, off + case.analysis.free_vibration
     acc = case.analysis.train_acceleration
     d = case.bridge.length - start_position(case, speed_ms) + case.train.length
     if acc == 0.0:

@@ -55,6 +55,7 @@ import numpy as np
 from ..integrate.base import StateObservation
 from .deck import element_sections
 from .elements import beam_consistent_mass, beam_shape_functions, beam_stiffness
+from .lines import track_mass_offsets
 from .track_loads import TrackLoads
 
 __all__ = ["DeckSections", "deck_sections", "deck_grid", "lm71_section_extremes", "forces_from_rows", "modal_maps", "section_history", "static_influence", "static_passage",
@@ -231,8 +232,9 @@ def _section_terms(structure, loads: TrackLoads | None, x, side, e, d, tol: floa
     if mesh.joints.size:  # a joint's pair of nodes is no element (never a section's): any length
         h = np.where(mesh.joints, 1.0, h)
     EI, m = element_sections(structure.bridge, mesh)
-    if track is not None and track.deck_mass_includes_track:
-        m = m - track.mass_per_metre  # the deck beam as modelled (deck_blocks' mass_offset)
+    offset, _ = track_mass_offsets([(ln.y, ln.track) for ln in structure.lines if ln.track is not None], track)
+    if offset:
+        m = m - offset  # the deck beam as modelled (deck_blocks' mass_offset)
     Ke = beam_stiffness(EI[:, None, None], h)
     Me = beam_consistent_mass(m[:, None, None], h)
     r = structure.rayleigh

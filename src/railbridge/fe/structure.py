@@ -25,6 +25,7 @@ from .deck import (ELEMENTS_PER_TORSION_WAVELENGTH, ELEMENTS_PER_WAVELENGTH, MIN
                    deck_blocks, mesh_deck)
 from .eigen import Modes, bending_wavelength, eigenmodes, modes_near
 from .shape import observation_matrix
+from .lines import LineModel, line_layers
 from .track import assemble_track
 
 __all__ = [
@@ -120,6 +121,11 @@ class Structure:
     twist_dofs : int64 (n_nodes,)
         A deck with torsion: the twist DOF ``phi`` of every deck node (-1 at forks); empty
         without torsion (:mod:`railbridge.model.torsion`).
+    lines : tuple of LineModel
+        A case with track lines (:mod:`railbridge.model.lines`): each line's running surface
+        and track layers; ``track``, ``running_x``, ``running_dofs``, ``point_layers`` and
+        ``columns`` are then the first line's (:meth:`on_line` gives another's).  Empty: one
+        line at y = 0, those fields.
     """
 
     system: LinearSystem
@@ -143,6 +149,29 @@ class Structure:
     deck_models: tuple = ()
     pier_dofs: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     twist_dofs: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    lines: tuple = ()
+
+    def on_line(self, name: str | None) -> "Structure":
+        """This model with line ``name``'s running surface, track and layers in the place of
+        the first line's (what a train on that line runs on); ``self`` for the first line, a
+        case without lines or ``None``."""
+        if not self.lines or name is None or name == self.lines[0].name:
+            return self
+        ln = next((m for m in self.lines if m.name == name), None)
+        if ln is None:
+            raise ValueError(f"no line {name!r}; the lines are {', '.join(m.name for m in self.lines)}")
+        return replace(self, running_x=ln.running_x, running_dofs=ln.running_dofs, track=ln.track,
+                       point_layers=ln.point_layers, columns=ln.columns)
+
+    def line_at(self, y: float) -> "Structure":
+        """:meth:`on_line` of the line with a track at lateral position ``y`` [m] (track-layer
+        outputs); ``self`` without lines."""
+        if not self.lines:
+            return self
+        for m in self.lines:
+            if m.y == y and m.track is not None:
+                return self.on_line(m.name)
+        raise ValueError(f"no line with a track at y = {y:g} m")
 
     @property
     def has_torsion(self) -> bool:
@@ -207,6 +236,10 @@ class Structure:
             return eccentric_observation(self.mesh.x, self.deck_dofs, self.twist_dofs, x, y)
         if y != 0.0 and layer == "deck":
             raise ValueError(f"a deck point at y = {y:g} m needs a deck with torsion")
+        if layer != "deck" and self.lines:
+            view = self.line_at(y)
+            if view is not self:
+                return view.observe(layer, x, side)
         if layer == "deck" and side == "left" and self.mesh.joints.size:
             return _left_of(self.mesh, self.deck_dofs, x)
         if layer == "deck":
@@ -406,7 +439,8 @@ def _check_mesh(bridge: Bridge, mesh: DeckMesh) -> None:
     )
 
 
-def build_structure(bridge: Bridge, track: Track | None = None, *, cutoff_hz: float | None = None) -> Structure:
+def build_structure(bridge: Bridge, track: Track | None = None, *, cutoff_hz: float | None = None,
+                    lines=None) -> Structure:
     """Mesh, assemble and analyse the deck (and the track, when given).
 
     Parameters
@@ -416,6 +450,10 @@ def build_structure(bridge: Bridge, track: Track | None = None, *, cutoff_hz: fl
         Ballasted track on the bridge and the approaches; ``None`` = loads act on the deck.
     cutoff_hz : float, optional
         Override of the EN 1990 A2 acceleration cut-off [Hz].
+    lines : sequence of Line, optional
+        The case's track lines (:class:`~railbridge.model.lines.Line`): every line with a
+        track rests on the deck at its ``y``; ``track`` must then be the first line's (every
+        line has a track, or none).  Default: one line at y = 0 carrying ``track``.
 
     A bridge with deck joints (a viaduct: a chain of decks) is built by
     :func:`railbridge.fe.chain.build_chain`.
@@ -423,6 +461,8 @@ def build_structure(bridge: Bridge, track: Track | None = None, *, cutoff_hz: fl
     if bridge.has_joints:
         from .chain import build_chain
 
+        if lines and len(lines) > 1:
+            raise ValueError("several track lines on a chain of decks are not modelled")
         return build_chain(bridge, track, cutoff_hz=cutoff_hz)
     h_min = max(bridge.spans) / MAX_ELEMENTS_PER_SPAN
     if bridge.element_length is None:
@@ -433,7 +473,7 @@ def build_structure(bridge: Bridge, track: Track | None = None, *, cutoff_hz: fl
         h = bridge.element_length
     mesh = mesh_deck(bridge, h)
     _check_mesh(bridge, mesh)
-    asm = _assemble(bridge, mesh, track)
+    asm = _assemble(bridge, mesh, track, lines)
     K, M, deck_dofs, running_x = asm.K, asm.M, asm.deck_dofs, asm.running_x
     torsion = bridge.has_torsion
     modes = eigenmodes(M, K, N_MODES) if not torsion else _modes_with_bending(M, K, deck_dofs)
@@ -447,7 +487,9 @@ def build_structure(bridge: Bridge, track: Track | None = None, *, cutoff_hz: fl
 
         def bare():
             # the deck with the track's mass smeared on it (its bending frequencies)
-            _, Kb, Mb = _deck_matrices(plane, mesh, mass_offset=0.0 if track.deck_mass_includes_track else -track.mass_per_metre)
+            tracks = [ln.track for ln in lines] if lines else [track]
+            smeared = sum(t.mass_per_metre for t in tracks if not t.deck_mass_includes_track)
+            _, Kb, Mb = _deck_matrices(plane, mesh, mass_offset=-float(smeared))
             return eigenmodes(Mb, Kb, N_BENDING).frequencies
 
         fb = _bending_frequencies(M, K, modes, deck_dofs, bare)
@@ -487,6 +529,7 @@ def build_structure(bridge: Bridge, track: Track | None = None, *, cutoff_hz: fl
         bending_frequencies=np.asarray(fb, dtype=float),
         columns=asm.columns,
         twist_dofs=asm.twist_dofs,
+        lines=asm.lines,
     )
 
 
@@ -519,15 +562,19 @@ class _Assembled(NamedTuple):
     point_layers: dict
     columns: dict
     twist_dofs: np.ndarray = np.zeros(0, dtype=np.int64)
+    lines: tuple = ()
 
 
-def _assemble(bridge: Bridge, mesh: DeckMesh, track: Track | None) -> _Assembled:
-    """Band matrices of the deck alone, or of deck and track (:func:`~.track.assemble_track`)."""
+def _assemble(bridge: Bridge, mesh: DeckMesh, track: Track | None, lines=None) -> _Assembled:
+    """Band matrices of the deck alone, or of deck and track (:func:`~.track.assemble_track`);
+    with ``lines`` (:class:`~railbridge.model.lines.Line`) their running surfaces
+    (:class:`LineModel`)."""
     if track is None:
         blocks, K, M = _deck_matrices(bridge, mesh)
+        models = tuple(LineModel(ln.name, ln.y, None, mesh.x, blocks.line_dofs, {}, {}) for ln in lines or ())
         return _Assembled(K, M, K, M, None, blocks.line_dofs, mesh.x, blocks.line_dofs, bridge.mass, {}, {},
-                          blocks.twist_dofs)
-    ta = assemble_track(bridge, mesh, track)
+                          blocks.twist_dofs, models)
+    ta = assemble_track(bridge, mesh, track, None if not lines else [(ln.y, ln.track) for ln in lines])
     u = half_bandwidth([d for d, _ in ta.stiffness + ta.mass + ta.damping])
     K = assemble_band(ta.n_dof, u, ta.stiffness)
     M = assemble_band(ta.n_dof, u, ta.mass)
@@ -537,15 +584,10 @@ def _assemble(bridge: Bridge, mesh: DeckMesh, track: Track | None) -> _Assembled
     else:  # Rayleigh damping of the whole model, as a global C = alpha M + beta K would be
         K_deck, M_deck = K, M
     C_track = assemble_band(ta.n_dof, u, ta.damping)
-    point_layers: dict = {}
-    columns: dict = {}
-    if ta.sleeper_x.size:
-        point_layers["sleeper"] = (ta.sleeper_x, ta.sleeper_dofs)
-        if np.all(ta.ballast_dofs >= 0):
-            point_layers["ballast"] = (ta.sleeper_x, ta.ballast_dofs)
-        columns = {"x": ta.sleeper_x, "sleeper": ta.sleeper_dofs, "ballast": ta.ballast_dofs,
-                   "sub_ballast": ta.sub_ballast_dofs}
-    elif ta.deck_axial_dofs is not None:
-        columns = {"deck_axial": ta.deck_axial_dofs, "rail_axial": ta.rail_axial_dofs}
+    point_layers, columns = line_layers(ta, ta.lines[0])
+    models = ()
+    if lines:
+        models = tuple(LineModel(ln.name, ln.y, ln.track, la.rail_x, la.rail_dofs, *line_layers(ta, la))
+                       for ln, la in zip(lines, ta.lines))
     return _Assembled(K, M, K_deck, M_deck, C_track, ta.deck_dofs, ta.rail_x, ta.rail_dofs, ta.deck_mass_per_m,
-                      point_layers, columns)
+                      point_layers, columns, ta.twist_dofs, models)

@@ -287,7 +287,7 @@ def torsion_plan(structure, points_x, gauge: float = TRACK_GAUGE) -> TorsionPlan
     at_node = np.abs(xn[np.clip(e, 0, n_el)] - x) <= tol
     e = np.clip(np.where(at_node & (side < 0), e - 1, e), 0, n_el - 1)
     d = np.clip(x - xn[e], 0.0, np.diff(xn)[e])
-    ti, tw = _torque_rows(structure, e, d)
+    ti, tw = _torque_rows(structure, e, d, x, side, tol)
     windows = twist_windows(xn)
     wi, ww = _twist_rows(structure, windows, gauge)
     width = max(ti.shape[1], wi.shape[1])
@@ -300,18 +300,36 @@ def torsion_plan(structure, points_x, gauge: float = TRACK_GAUGE) -> TorsionPlan
                        np.ascontiguousarray(xn, dtype=float), z)
 
 
-def _torque_rows(structure, e: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Rows (idx (n, 2), weights (n, 3, 2)) of the state part of the torque at offset ``d``
-    of element ``e`` (module docstring)."""
+def _torque_rows(structure, e: np.ndarray, d: np.ndarray, x: np.ndarray, side: np.ndarray,
+                 tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Rows (idx (n, k), weights (n, 3, k)) of the state part of the torque at offset ``d``
+    of element ``e`` (module docstring).  Under tracks off the axis their loads on the deck
+    are the element's torques: a spring force ``F`` (a functional of the state) at ``s`` on
+    a line at ``y`` adds ``y F ((1 - xi_s) - [s <= x])``, as an axle's local term."""
+    from .lines import track_mass_offsets
+    from .track_loads import TrackLoads
+
     xn = structure.mesh.x
     h = np.diff(xn)
     GJ, Ip = element_torsion(structure.bridge, structure.mesh)
+    tracked = [(ln.y, ln.track) for ln in structure.lines if ln.track is not None]
+    _, polar_offset = track_mass_offsets(tracked, structure.track)
+    if polar_offset:
+        Ip = Ip - polar_offset  # the deck as modelled (deck_blocks' polar_offset)
     Ke = torsion_stiffness(GJ, h)
     Me = torsion_mass(Ip, h)
     alpha, beta = float(structure.rayleigh.alpha), float(structure.rayleigh.beta)
     tw = structure.twist_dofs
-    idx = np.zeros((e.size, 2), dtype=np.int64)
-    w = np.zeros((e.size, 3, 2))
+    loads = TrackLoads(structure) if structure.track is not None else None
+    if loads is not None and not loads.eccentric:
+        loads = None
+    terms: list[dict[int, np.ndarray]] = [{} for _ in range(e.size)]
+
+    def add(c, dof, wu, wv, wa):
+        if dof >= 0:
+            t = terms[c].setdefault(int(dof), np.zeros(3))
+            t += (wu, wv, wa)
+
     for c, (ec, dc) in enumerate(zip(e, d)):
         hc = h[ec]
         int_n = np.array([dc - dc * dc / (2 * hc), dc * dc / (2 * hc)])  # int_0^d N
@@ -319,9 +337,23 @@ def _torque_rows(structure, e: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, n
         wa = -Me[ec, 0] + Ip[ec] * int_n
         wv = beta * wu + alpha * wa
         for q, node in enumerate((ec, ec + 1)):
-            if tw[node] >= 0:
-                idx[c, q] = tw[node]
-                w[c, :, q] = (wu[q], wv[q], wa[q])
+            add(c, tw[node], wu[q], wv[q], wa[q])
+        if loads is None:
+            continue
+        for s_k, F, y in loads.torques_on(ec):
+            coef = y * (1.0 - (s_k - xn[ec]) / hc)
+            for dof, (fu, fv) in F.items():
+                add(c, dof, coef * fu, coef * fv, 0.0)
+        for s_k, F, y in loads.torques_left_of(ec, x[c], side[c], tol):
+            for dof, (fu, fv) in F.items():
+                add(c, dof, -y * fu, -y * fv, 0.0)
+    width = max(2, max(len(t) for t in terms))
+    idx = np.zeros((e.size, width), dtype=np.int64)
+    w = np.zeros((e.size, 3, width))
+    for c, t in enumerate(terms):
+        for q, (dof, wq) in enumerate(t.items()):
+            idx[c, q] = dof
+            w[c, :, q] = wq
     return idx, w
 
 

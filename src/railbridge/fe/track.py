@@ -25,9 +25,10 @@ from ..model.bridge import Bridge
 from ..model.track import ContinuousSupport, DiscreteSupport, Track
 from .deck import DeckMesh, deck_blocks, element_decks, element_sections
 from .elements import beam_consistent_mass, beam_stiffness
+from .lines import track_mass_offsets
 from .shape import locate
 
-__all__ = ["TrackAssembly", "assemble_track", "rail_nodes", "sleeper_positions", "deck_element"]
+__all__ = ["TrackAssembly", "LineAssembly", "assemble_track", "rail_nodes", "sleeper_positions", "deck_element"]
 
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(4)  # exact for the degree-6 products
 
@@ -62,6 +63,10 @@ class TrackAssembly:
         damping's); empty for a single deck.
     pier_dofs : int64 (n_spans - 1,) or None
         A chain of decks: the DOF of each pier head (-1: rigid or condensed).
+    twist_dofs : int64 (n_deck_nodes,)
+        A deck with torsion: the twist DOF of every deck node (-1 at forks); empty otherwise.
+    lines : tuple of LineAssembly
+        Every track line (the fields above from ``rail_x`` on are the first one's).
     """
 
     n_dof: int
@@ -82,6 +87,24 @@ class TrackAssembly:
     rail_axial_dofs: np.ndarray | None = None
     deck_parts: tuple = ()
     pier_dofs: np.ndarray | None = None
+    twist_dofs: np.ndarray | None = None
+    lines: tuple = ()
+
+
+@dataclass(frozen=True)
+class LineAssembly:
+    """One track line of a :class:`TrackAssembly`: its lateral position ``y`` [m], track, rail
+    and sleeper columns (the fields of the same names there)."""
+
+    y: float
+    track: Track
+    rail_x: np.ndarray
+    rail_dofs: np.ndarray
+    sleeper_x: np.ndarray
+    sleeper_dofs: np.ndarray
+    ballast_dofs: np.ndarray
+    sub_ballast_dofs: np.ndarray | None = None
+    rail_axial_dofs: np.ndarray | None = None
 
 
 def sleeper_positions(length: float, track: Track) -> np.ndarray:
@@ -176,29 +199,32 @@ class _Stations:
         return remap
 
 
-def assemble_track(bridge: Bridge, mesh: DeckMesh, track: Track) -> TrackAssembly:
-    """Number the DOFs of deck and track by station and build all element blocks."""
+def assemble_track(bridge: Bridge, mesh: DeckMesh, track: Track, lines=None) -> TrackAssembly:
+    """Number the DOFs of deck and track by station and build all element blocks.
+
+    ``lines``: ``(y, track)`` of every track line, each resting on the deck at its lateral
+    position ``y`` [m] (on ``w + y phi`` of a deck with torsion); default one line at y = 0
+    carrying ``track``, the numbering and blocks exactly as before lines existed."""
+    lines = [(0.0, track)] if lines is None else list(lines)
     L = bridge.length
-    m_track = track.mass_per_metre
-    offset = m_track if track.deck_mass_includes_track else 0.0
+    # the modelled tracks' mass comes off the deck beam where the deck mass is said to include it
+    offset, polar_offset = track_mass_offsets(lines, track)
+    m_track = sum(t.mass_per_metre for _, t in lines)
     m_deck = bridge.mass - offset  # of the reference section (the longest span's)
     if float(bridge.span_mass.min()) - offset <= 0:
         raise ValueError(
             f"the deck mass ({float(bridge.span_mass.min()):g} kg/m) is smaller than the modelled track ({m_track:g} kg/m); "
             "set deck_mass_includes_track = false"
         )
+    if bridge.has_torsion and float(bridge.span_polar_mass.min()) - polar_offset <= 0:
+        raise ValueError(f"the deck's polar mass ({float(bridge.span_polar_mass.min()):g} kg m^2/m) is smaller than "
+                         f"that of the modelled tracks at their y ({polar_offset:g} kg m^2/m) it is said to include; "
+                         "set deck_mass_includes_track = false")
 
     # -- provisional numbering: station x and a tie-break order per DOF -----------------------
     st = _Stations()
-    deck_dofs, deck_map, deck = _deck_stations(bridge, mesh, offset, st)
-    support = _DeckSupport(bridge, mesh, deck_dofs, deck_map, deck)
-
-    xr = rail_nodes(mesh.x, track)
-    # the rail continues beyond the model: its far ends are clamped (no DOFs)
-    last = xr.size - 1
-    rail_dofs = np.array(
-        [[-1, -1] if i in (0, last) else [st.new(x, 0), st.new(x, 0)] for i, x in enumerate(xr)], dtype=np.int64
-    )
+    deck_dofs, deck_map, deck, twist = _deck_stations(bridge, mesh, offset, st, polar_offset)
+    support = _DeckSupport(bridge, mesh, deck_dofs, deck_map, deck, twist)
 
     K, M, C = _Blocks(), _Blocks(), _Blocks()
     Kd, Md = _Blocks(), _Blocks()
@@ -215,27 +241,37 @@ def assemble_track(bridge: Bridge, mesh: DeckMesh, track: Track) -> TrackAssembl
                     out.add(np.where(d >= 0, deck_map[np.clip(d, 0, None)], -1), m)
         parts.append(part)
 
-    # rail beam
-    hr = np.diff(xr)
-    rel = np.column_stack([rail_dofs[:-1, 0], rail_dofs[:-1, 1], rail_dofs[1:, 0], rail_dofs[1:, 1]])
-    rail_a, rail_b = track.rail.alpha, track.rail.beta
-    for d, k, m in zip(rel, beam_stiffness(track.rail.EI, hr), beam_consistent_mass(track.rail.mass, hr)):
-        K.add(d, k)
-        M.add(d, m)
-        if track.rail.damped:  # the rail's own Rayleigh damping, element by element
-            C.add(d, rail_a * m + rail_b * k)
-
-    deck_u = rail_u = None
-    x_sl = np.zeros(0)
-    sl_dofs = np.zeros(0, dtype=np.int64)
-    bl_dofs = np.zeros(0, dtype=np.int64)
-    sb_dofs = np.zeros(0, dtype=np.int64)
-    if isinstance(track.support, ContinuousSupport):
-        deck_u, rail_u = _ballast_layer(bridge, mesh, track, st, xr, rail_dofs, deck_dofs, offset, K, M, C, Kd, Md,
-                                        support, parts)
-    else:
-        x_sl, sl_dofs, bl_dofs, sb_dofs = _sleeper_columns(L, mesh, track, st, xr, rail_dofs, deck_dofs, K, M, C,
-                                                           support)
+    deck_u = None
+    built = []
+    for y, tk in lines:
+        xr = rail_nodes(mesh.x, tk)
+        # the rail continues beyond the model: its far ends are clamped (no DOFs)
+        last = xr.size - 1
+        rail_dofs = np.array(
+            [[-1, -1] if i in (0, last) else [st.new(x, 0), st.new(x, 0)] for i, x in enumerate(xr)], dtype=np.int64
+        )
+        # rail beam
+        hr = np.diff(xr)
+        rel = np.column_stack([rail_dofs[:-1, 0], rail_dofs[:-1, 1], rail_dofs[1:, 0], rail_dofs[1:, 1]])
+        rail_a, rail_b = tk.rail.alpha, tk.rail.beta
+        for d, k, m in zip(rel, beam_stiffness(tk.rail.EI, hr), beam_consistent_mass(tk.rail.mass, hr)):
+            K.add(d, k)
+            M.add(d, m)
+            if tk.rail.damped:  # the rail's own Rayleigh damping, element by element
+                C.add(d, rail_a * m + rail_b * k)
+        rail_u = None
+        x_sl = np.zeros(0)
+        sl_dofs = np.zeros(0, dtype=np.int64)
+        bl_dofs = np.zeros(0, dtype=np.int64)
+        sb_dofs = np.zeros(0, dtype=np.int64)
+        support.y = y
+        if isinstance(tk.support, ContinuousSupport):
+            deck_u, rail_u = _ballast_layer(bridge, mesh, tk, st, xr, rail_dofs, deck_dofs, offset, K, M, C, Kd, Md,
+                                            support, parts, deck_u)
+        else:
+            x_sl, sl_dofs, bl_dofs, sb_dofs = _sleeper_columns(L, mesh, tk, st, xr, rail_dofs, deck_dofs, K, M, C,
+                                                               support)
+        built.append((y, tk, xr, rail_dofs, x_sl, sl_dofs, bl_dofs, sb_dofs, rail_u))
 
     # -- final numbering by station ------------------------------------------------------------
     remap = st.remap()
@@ -244,6 +280,9 @@ def assemble_track(bridge: Bridge, mesh: DeckMesh, track: Track) -> TrackAssembl
         a = np.asarray(a)
         return np.where(a >= 0, remap[np.clip(a, 0, None)], -1)
 
+    line_asm = tuple(LineAssembly(y, tk, xr, rm(rd), x_sl, rm(sl), rm(bl), rm(sb), None if ru is None else rm(ru))
+                     for y, tk, xr, rd, x_sl, sl, bl, sb, ru in built)
+    first = line_asm[0]
     return TrackAssembly(
         n_dof=int(remap.size),
         stiffness=K.blocks(remap) + Kd.blocks(remap),
@@ -252,18 +291,20 @@ def assemble_track(bridge: Bridge, mesh: DeckMesh, track: Track) -> TrackAssembl
         deck_stiffness=Kd.blocks(remap),
         deck_mass=Md.blocks(remap),
         deck_dofs=rm(deck_dofs),
-        rail_x=xr,
-        rail_dofs=rm(rail_dofs),
-        sleeper_x=x_sl,
-        sleeper_dofs=rm(sl_dofs),
-        ballast_dofs=rm(bl_dofs),
+        rail_x=first.rail_x,
+        rail_dofs=first.rail_dofs,
+        sleeper_x=first.sleeper_x,
+        sleeper_dofs=first.sleeper_dofs,
+        ballast_dofs=first.ballast_dofs,
         deck_mass_per_m=float(m_deck),
-        sub_ballast_dofs=rm(sb_dofs),
+        sub_ballast_dofs=first.sub_ballast_dofs,
         deck_axial_dofs=None if deck_u is None else rm(deck_u),
-        rail_axial_dofs=None if rail_u is None else rm(rail_u),
+        rail_axial_dofs=first.rail_axial_dofs,
         deck_parts=tuple((kb.blocks(remap), mb.blocks(remap)) for kb, mb in parts),
         pier_dofs=rm(np.where(deck.pier_dofs >= 0, deck_map[np.clip(deck.pier_dofs, 0, None)], -1))
         if deck.pier_dofs.size else np.zeros(0, dtype=np.int64),
+        twist_dofs=rm(twist) if twist.size else np.zeros(0, dtype=np.int64),
+        lines=line_asm,
     )
 
 
@@ -272,9 +313,11 @@ class _DeckSupport:
     gap of a deck joint (its DOF, or the rigid ground), or the ground off the bridge.  On a
     deck without joints: the deck over [0, L], the ground elsewhere (as it always was)."""
 
-    def __init__(self, bridge, mesh, deck_dofs, deck_map, deck):
+    def __init__(self, bridge, mesh, deck_dofs, deck_map, deck, twist=None):
         self.L = bridge.length
         self.mesh, self.deck_dofs = mesh, deck_dofs
+        self.twist = twist if twist is not None and twist.size else None
+        self.y = 0.0  # the lateral position of the line being built
         self.gaps = bridge.gaps if bridge.has_joints else ()
         heads = []
         for (a, b), j in zip(self.gaps, [k for k in range(len(bridge.spans) + 1) if bridge.joint_at(k)]):
@@ -301,10 +344,18 @@ class _DeckSupport:
 
     def row(self, x: float):
         """The deck's Hermite row at x (on a deck): the element of the deck that holds x
-        (:func:`deck_element`)."""
+        (:func:`deck_element`).  A deck with torsion: the row of ``w + y phi`` at the line's
+        ``y`` (six DOFs; the slope row's twist entries 0)."""
         if self.gaps:
             return _row_on(self.mesh.x, self.deck_dofs, x, deck_element(self.mesh, x))
-        return _hermite_row(self.mesh.x, self.deck_dofs, x)
+        d, n, dn = _hermite_row(self.mesh.x, self.deck_dofs, x)
+        if self.twist is None:
+            return d, n, dn
+        xn = self.mesh.x
+        e = locate(xn, x)
+        xi = (x - xn[e]) / (xn[e + 1] - xn[e])
+        return (np.concatenate([d, [self.twist[e], self.twist[e + 1]]]),
+                np.concatenate([n, [self.y * (1 - xi), self.y * xi]]), np.concatenate([dn, [0.0, 0.0]]))
 
 
 def deck_element(mesh: DeckMesh, x: float) -> int:
@@ -327,23 +378,28 @@ def _row_on(x_nodes, dofs, s, e):
     return d, n, dn
 
 
-def _deck_stations(bridge, mesh, offset, st):
+def _deck_stations(bridge, mesh, offset, st, polar_offset: float = 0.0):
     """The deck's blocks (:func:`~.deck.deck_blocks`) with its DOFs re-issued through
-    ``st.new`` so that they carry their station: ``(deck_dofs, deck_map, deck)``, the new
-    DOFs of the deck line and the map old -> new."""
-    deck = deck_blocks(bridge, mesh, mass_offset=offset)
+    ``st.new`` so that they carry their station: ``(deck_dofs, deck_map, deck, twist)``, the
+    new DOFs of the deck line, the map old -> new and the new twist DOFs (a deck with
+    torsion; empty otherwise)."""
+    deck = deck_blocks(bridge, mesh, mass_offset=offset, polar_offset=polar_offset)
     deck_dofs = deck.line_dofs.copy()
     deck_map = -np.ones(deck.n_dof, dtype=np.int64)
     pier = {int(p): j for j, p in enumerate(deck.pier_dofs) if p >= 0}
+    tw = deck.twist_dofs
     for i, x in enumerate(mesh.x):
         for j in range(2):
             if deck_dofs[i, j] >= 0 and deck_map[deck_dofs[i, j]] < 0:  # a pier head's shared w: once
                 deck_map[deck_dofs[i, j]] = st.new(x, 3)
+        if tw.size and tw[i] >= 0:
+            deck_map[tw[i]] = st.new(x, 3)
         if pier and i + 1 < mesh.x.size and mesh.joints[i]:
             for p, j in pier.items():  # a pier head's own DOF, at the joint's station
                 if deck_map[p] < 0 and j + 1 == _support_of_joint(bridge, mesh, i):
                     deck_map[p] = st.new(x, 3)
-    return np.where(deck_dofs >= 0, deck_map[np.clip(deck_dofs, 0, None)], -1), deck_map, deck
+    twist = np.where(tw >= 0, deck_map[np.clip(tw, 0, None)], -1) if tw.size else tw
+    return np.where(deck_dofs >= 0, deck_map[np.clip(deck_dofs, 0, None)], -1), deck_map, deck, twist
 
 
 def _support_of_joint(bridge, mesh, node: int) -> int:
@@ -351,19 +407,23 @@ def _support_of_joint(bridge, mesh, node: int) -> int:
     return int(np.flatnonzero(mesh.support_nodes == node)[0])
 
 
-def _ballast_layer(bridge, mesh, track, st, xr, rail_dofs, deck_dofs, offset, K, M, C, Kd, Md, support, parts=()):
+def _ballast_layer(bridge, mesh, track, st, xr, rail_dofs, deck_dofs, offset, K, M, C, Kd, Md, support, parts=(),
+                   deck_u=None):
     """Model I: the continuous ballast layer between rail and deck (and the approaches' rigid
     base), integrated by Gauss points on each rail element, with its longitudinal springs
     when the track has them (then the deck's and the rail's axial DOFs and bars, returned as
-    ``(deck_u, rail_u)``; ``(None, None)`` otherwise)."""
+    ``(deck_u, rail_u)``; ``(None, None)`` otherwise).  ``deck_u``: the deck's axial DOFs
+    and bars a line before this one built (several lines share them)."""
     L = bridge.length
     s, ap = track.support, track.approach
     longitudinal = s.K_bh + s.C_bh > 0 or ap.K_bh + ap.C_bh > 0
     hr = np.diff(xr)
     last = xr.size - 1
-    rail_a, rail_b = track.rail.alpha, track.rail.beta
-    deck_u = rail_u = None
-    if longitudinal:
+    rail_u = None
+    if longitudinal and deck_u is not None:  # another line's: the deck's axial DOFs exist
+        rail_u = np.array([-1 if i in (0, last) else st.new(x, 0) for i, x in enumerate(xr)], dtype=np.int64)
+        _rail_bars(track, xr, rail_u, hr, K, M, C)
+    elif longitudinal:
         # axial DOFs: deck fixed at its left support (pinned), free at the others
         # (rollers); the rail's far ends fixed like its bending DOFs; a chain of decks: each
         # deck pinned at its own left bearing, no bar across a joint
@@ -386,14 +446,7 @@ def _ballast_layer(bridge, mesh, track, st, xr, rail_dofs, deck_dofs, offset, K,
             if parts:  # the deck's own blocks, for its own damping
                 parts[deck_of[e]][0].add(d, kbar)
                 parts[deck_of[e]][1].add(d, mbar)
-        for e in range(xr.size - 1):
-            d = [rail_u[e], rail_u[e + 1]]
-            ka = track.rail.EA / hr[e] * np.array([[1, -1], [-1, 1]])
-            ma = track.rail.mass * hr[e] / 6 * np.array([[2, 1], [1, 2]])
-            K.add(d, ka)
-            M.add(d, ma)
-            if track.rail.damped:
-                C.add(d, rail_a * ma + rail_b * ka)
+        _rail_bars(track, xr, rail_u, hr, K, M, C)
     for e in range(xr.size - 1):
         x0, h = xr[e], hr[e]
         on_bridge = x0 >= -1e-9 and x0 + h <= L + 1e-9
@@ -428,6 +481,19 @@ def _ballast_layer(bridge, mesh, track, st, xr, rail_dofs, deck_dofs, offset, K,
                 K.add_spring(dofs, coef, sup.K_bh * wq)
                 C.add_spring(dofs, coef, sup.C_bh * wq)
     return deck_u, rail_u
+
+
+def _rail_bars(track, xr, rail_u, hr, K, M, C) -> None:
+    """The rail's axial bars (Model I with longitudinal springs)."""
+    rail_a, rail_b = track.rail.alpha, track.rail.beta
+    for e in range(xr.size - 1):
+        d = [rail_u[e], rail_u[e + 1]]
+        ka = track.rail.EA / hr[e] * np.array([[1, -1], [-1, 1]])
+        ma = track.rail.mass * hr[e] / 6 * np.array([[2, 1], [1, 2]])
+        K.add(d, ka)
+        M.add(d, ma)
+        if track.rail.damped:
+            C.add(d, rail_a * ma + rail_b * ka)
 
 
 def _sleeper_columns(L, mesh, track, st, xr, rail_dofs, deck_dofs, K, M, C, support):

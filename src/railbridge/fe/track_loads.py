@@ -17,6 +17,43 @@ __all__ = ["TrackLoads"]
 
 
 class TrackLoads:
+    """The loads of every track line on the deck (:class:`_LineLoads` of each, their samples
+    side by side): a case without lines has one, at y = 0."""
+
+    def __init__(self, structure):
+        lines = [m for m in structure.lines if m.track is not None]
+        if lines:
+            self.parts = [_LineLoads(structure.on_line(m.name), m.y) for m in lines]
+        else:
+            self.parts = [_LineLoads(structure, 0.0)]
+
+    def element_row(self, line_x, line_dofs, s, e):
+        """(dofs(4), N(4), N'(4)) of the Hermite line on its element ``e`` at ``s``."""
+        return _LineLoads.element_row(line_x, line_dofs, s, e)
+
+    def on_element(self, e):
+        return [q for p in self.parts for q in p.on_element(e)]
+
+    def left_of(self, e, x, side, tol):
+        return [q for p in self.parts for q in p.left_of(e, x, side, tol)]
+
+    def torques_on(self, e):
+        """``(s, F, y)`` of every force sample on deck element ``e``: its lateral position,
+        whose torque ``y F`` loads the twist of a deck with torsion."""
+        return [(q[0], q[1], p.y) for p in self.parts if p.y != 0.0 for q in p.on_element(e)]
+
+    def torques_left_of(self, e, x, side, tol):
+        """:meth:`torques_on` of the samples in the part of element ``e`` left of section ``x``
+        (at ``x`` itself on its ``side`` > 0)."""
+        return [(q[0], q[1], p.y) for p in self.parts if p.y != 0.0 for q in p.left_of(e, x, side, tol)]
+
+    @property
+    def eccentric(self) -> bool:
+        """True when a line with a track lies off the deck axis (its loads twist the deck)."""
+        return any(p.y != 0.0 for p in self.parts)
+
+
+class _LineLoads:
     """The track's loads on the deck as linear functionals of the state, per deck element.
 
     A load *sample* ``(s, F, C)`` at ``s`` [m] holds a downward force ``F`` [N] and a couple
@@ -37,9 +74,15 @@ class TrackLoads:
 
     Under Rayleigh damping of the whole model (``deck_damping_only = false``) each spring's
     damping gains ``beta k``, as the assembled C holds it.
+
+    A line at ``y`` off the axis of a deck with torsion: its springs act on ``w + y phi``, so
+    the forces ``F`` weigh the deck's twist DOFs too (their torques ``y F`` are the twist's
+    loads, :meth:`TrackLoads.torques_on`).
     """
 
-    def __init__(self, structure):
+    def __init__(self, structure, y: float = 0.0):
+        self.y = float(y)
+        self.twist = structure.twist_dofs if structure.has_torsion and y != 0.0 else None
         from ..model.track import ContinuousSupport
         from .track import _GAUSS_W, _GAUSS_X
 
@@ -67,7 +110,8 @@ class TrackLoads:
 
             self.element = np.array([deck_element(structure.mesh, v) for v in self.xs], dtype=np.int64)  # its element
 
-    def element_row(self, line_x, line_dofs, s, e):
+    @staticmethod
+    def element_row(line_x, line_dofs, s, e):
         """(dofs(4), N(4), N'(4)) of the Hermite line on its element ``e`` at ``s``."""
         h = line_x[e + 1] - line_x[e]
         t = (s - line_x[e]) / h
@@ -84,7 +128,7 @@ class TrackLoads:
         dr, nr, _ = self.element_row(st.running_x, st.running_dofs, s, r)
         dd, nd, dnd = self.element_row(st.mesh.x, st.deck_dofs, s, e)
         F, C = {}, {}
-        for dofs, n in ((dr, nr), (dd, -nd)):
+        for dofs, n in ((dr, nr), (dd, -nd), *self._twist_row(s, e, -1.0)):
             for dof, ni in zip(dofs, n):
                 _acc(F, dof, kv * ni, cv * ni)
         deck_u, rail_u = self.axial
@@ -110,7 +154,19 @@ class TrackLoads:
         _acc(F, self.tops[i], self.k, c)
         for dof, n in zip(dd, nd):
             _acc(F, dof, -self.k * n, -c * n)
+        for dofs, n in self._twist_row(self.xs[i], e, -1.0):
+            for dof, ni in zip(dofs, n):
+                _acc(F, dof, self.k * ni, c * ni)
         return self.xs[i], F, {}
+
+    def _twist_row(self, s, e, sign):
+        """``[(twist DOFs of element e, sign y (1 - xi, xi))]`` at ``s``: the ``y phi`` part of
+        the deck's displacement under the line; empty on the axis or without torsion."""
+        if self.twist is None:
+            return []
+        xn = self.s.mesh.x
+        xi = (s - xn[e]) / (xn[e + 1] - xn[e])
+        return [((self.twist[e], self.twist[e + 1]), (sign * self.y * (1 - xi), sign * self.y * xi))]
 
     def _rail_pieces(self, e, lo, hi):
         """(rail element, a, b): the rail elements' shares of [lo, hi] in deck element e."""

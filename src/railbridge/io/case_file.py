@@ -30,7 +30,8 @@ from ..model.limits import (
     force_requested, speed_count,
 )
 from .bridge_joints import deck_damping, deck_ratios, parse_joints
-from .lines_file import output_offset, parse_case_lines, parse_point_mass_y, parse_run_keys, parse_torsion
+from .lines_file import (output_offset, parse_case_lines, parse_point_mass_y, parse_run_keys, parse_torsion,
+                         parse_trains)
 from .irregularity_file import parse_irregularity
 from .design_table import parse_design
 from ..solvers import AUTO, SOLVERS
@@ -334,13 +335,14 @@ def _check_element_length(b: Table, h: float, spans: tuple[float, ...]) -> None:
         )
 
 
-def _parse_train(top: Table, base_dir: Path, lenient: bool = False):
-    t = top.sub("train", required=True)
+def _parse_train(top: Table, base_dir: Path, lenient: bool = False, t: Table | None = None):
+    """``(train, model, contact, run)`` of ``[train]`` (or of ``t``, one of ``[[trains]]``)."""
+    t = top.sub("train", required=True) if t is None else t
     model = t.string("model", "moving-loads", choices=tuple(TRAIN_MODELS))
     if not TRAIN_MODELS[model]:
         raise NotImplementedFeatureError(
             f"train model {model!r} is not implemented in this version; use \"moving-loads\"",
-            key="train.model", source=t.source,
+            key=f"{t.path}.model", source=t.source,
         )
     has_name, has_file = t.has("name"), t.has("file")
     if has_name == has_file:
@@ -351,7 +353,7 @@ def _parse_train(top: Table, base_dir: Path, lenient: bool = False):
         try:
             train = library.get_train(name)
         except CaseError as exc:
-            raise CaseError(exc.detail, key="train.name", source=t.source) from None
+            raise CaseError(exc.detail, key=f"{t.path}.name", source=t.source) from None
     else:
         rel = t.string("file")
         path = Path(rel) if Path(rel).is_absolute() else base_dir / rel
@@ -693,9 +695,11 @@ def parse_case(data: dict[str, Any], *, source: str | None = None, base_dir: str
     title = top.string("title", "untitled case")
     bridge = _parse_bridge(top)
     lenient = for_check and isinstance(data.get("design"), dict)
-    train, train_model, contact, run = _parse_train(top, Path(base_dir), lenient)
+    parsed = parse_trains(top, lambda t: _parse_train(top, Path(base_dir), lenient, t))
+    train, train_model, contact, run = parsed[0]
     track, irregularity = _parse_track(top, Path(base_dir))
-    lines, runs, track, irregularity = parse_case_lines(top, Path(base_dir), track, irregularity, train, run)
+    lines, runs, track, irregularity = parse_case_lines(top, Path(base_dir), track, irregularity,
+                                                        [(p[0], p[3]) for p in parsed])
     analysis = _parse_analysis(top)
     outputs = _parse_outputs(top, bridge, track, lines)
     design = parse_design(top)

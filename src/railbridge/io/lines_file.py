@@ -15,7 +15,11 @@ from ..model.torsion import DeckTorsion
 from ..tables import Table, check_number
 
 __all__ = ["parse_torsion", "TORSION_KEYS", "parse_point_mass_y", "parse_run_keys", "parse_lines", "check_offset",
-           "parse_case_lines", "output_offset"]
+           "parse_case_lines", "output_offset", "parse_trains", "MAX_TRAINS"]
+
+#: Most trains a case may run at once: a deck carries at most a few tracks (four-track
+#: decks are the widest in service), each crossed by one train at a time.
+MAX_TRAINS = 4
 
 #: The ``[bridge]`` keys of a deck's torsion.
 TORSION_KEYS = ("GJ", "polar_mass", "support_torsional_stiffness")
@@ -107,17 +111,18 @@ def parse_run_keys(t: Table) -> tuple[str | None, str, float]:
 
 
 def parse_lines(top: Table, base_dir, parse_track) -> tuple:
-    """``[[lines]]``: ``(lines, irregularities)``, one :class:`~railbridge.model.lines.Line`
+    """``[[lines]]``: ``(lines, irregularities, bare)``, one :class:`~railbridge.model.lines.Line`
     per table (``name``, ``y`` [m], an optional ``[lines.track]`` read by ``parse_track``,
-    the case reader's ``[track]`` reader, which returns ``(track, irregularity)``); empty
-    without ``[[lines]]``."""
+    the case reader's ``[track]`` reader, which returns ``(track, irregularity)``) and
+    whether its ``[lines.track]`` says ``model = "none"``; empty without ``[[lines]]``."""
     from ..model.lines import Line
 
-    out, irregularities = [], []
+    out, irregularities, bare = [], [], []
     for t in top.tables("lines"):
         name = t.string("name")
         y = check_offset(t)
         track, irregularity = parse_track(t, base_dir) if t.has("track") else (None, None)
+        bare.append(t.has("track") and track is None)
         t.allow("track")
         t.finish()
         try:
@@ -129,40 +134,84 @@ def parse_lines(top: Table, base_dir, parse_track) -> tuple:
     for i, n in enumerate(names):
         if n in names[:i]:
             raise top.error(f"lines[{i}].name", f"duplicate line name {n!r}")
-    return tuple(out), tuple(irregularities)
+    return tuple(out), tuple(irregularities), tuple(bare)
 
 
-def parse_case_lines(top: Table, base_dir, track, irregularity, train, run) -> tuple:
+def parse_trains(top: Table, parse_train) -> list:
+    """``[train]``, or ``[[trains]]`` (one table per train, the keys of ``[train]``): the
+    ``(train, model, contact, run)`` of each (``parse_train(table)``, the case reader's
+    ``[train]`` reader; ``run`` of :func:`parse_run_keys`).  Every train of a case runs as
+    the same model with the same contact law."""
+    if not top.has("trains"):
+        top.allow("trains")
+        return [parse_train(None)]
+    if top.has("train"):
+        raise top.error("trains", "give one train as [train] or several as [[trains]], not both")
+    top.allow("train")
+    tables = top.tables("trains")
+    if not tables:
+        raise top.error("trains", "[[trains]] is empty: give at least one train (name or file)")
+    if len(tables) > MAX_TRAINS:
+        raise top.error("trains", f"{len(tables)} trains: at most {MAX_TRAINS} cross a deck at once (one per track)")
+    out = [parse_train(t) for t in tables]
+    for i, (t, p) in enumerate(zip(tables, out)):
+        if p[1] != out[0][1]:
+            raise t.error("model", f"every train of a case runs as the same model; trains[0] is {out[0][1]!r}, "
+                                   f"this one {p[1]!r}")
+        if p[2] != out[0][2]:
+            raise t.error("contact", "every train of a case has the same contact law as trains[0]")
+    return out
+
+
+def parse_case_lines(top: Table, base_dir, track, irregularity, trains) -> tuple:
     """``(lines, runs, track, irregularity)`` of a case: its ``[[lines]]`` (each line without a
     ``[lines.track]`` carries ``[track]``), the train runs (``[train]``'s ``line``,
-    ``direction``, ``delay_s``: ``run``), the first line's track (the case's ``track``) and
-    the irregularity of the running surface (``[track.irregularity]``).  Without
-    ``[[lines]]`` and with a forward ``[train]`` from t = 0: ``((), (), track,
-    irregularity)``, the case as before lines existed."""
+    ``direction``, ``delay_s``: the ``(train, run)`` pairs ``trains``), the first line's
+    track (the case's ``track``) and the irregularity of the running surface
+    (``[track.irregularity]``).  Without ``[[lines]]`` and with one forward ``[train]`` from
+    t = 0: ``((), (), track, irregularity)``, the case as before lines existed."""
     from ..model.lines import DEFAULT_LINE, Line, TrainRun
-    from .case_file import _parse_track
 
-    line, direction, delay = run
+    several = len(trains) > 1
+    where = [f"trains[{i}].line" if several or top.has("trains") else "train.line" for i in range(len(trains))]
     if not top.has("lines"):
         top.allow("lines")
-        if line is not None and line != DEFAULT_LINE:
-            raise top.error("train.line", f"line {line!r} does not exist: without [[lines]] the case has one line, "
-                                          f"{DEFAULT_LINE!r}, at y = 0 (add [[lines]] with name = {line!r})")
-        if direction == "forward" and delay == 0.0:
+        for (_, (line, _, _)), key in zip(trains, where):
+            if line is not None and line != DEFAULT_LINE:
+                raise top.error(key, f"line {line!r} does not exist: without [[lines]] the case has one line, "
+                                     f"{DEFAULT_LINE!r}, at y = 0 (add [[lines]] with name = {line!r})")
+        if not several and trains[0][1][1:] == ("forward", 0.0):
             return (), (), track, irregularity
-        return (), (TrainRun(train, DEFAULT_LINE, direction, delay),), track, irregularity
-    lines, irregs = parse_lines(top, base_dir, _parse_track)
+        return (), tuple(TrainRun(t, DEFAULT_LINE, d, s) for t, (_, d, s) in trains), track, irregularity
+    from .case_file import _parse_track
+
+    lines, irregs, bare = parse_lines(top, base_dir, _parse_track)
     if not lines:
         raise top.error("lines", "[[lines]] is empty: give at least one line (name, y), or remove it")
     if any(r is not None for r in irregs):
         k = next(i for i, r in enumerate(irregs) if r is not None)
         raise top.error(f"lines[{k}].track.irregularity", "give the irregularity of the running surface once, in "
                                                           "[track.irregularity]")
-    lines = tuple(ln if ln.track is not None or track is None else Line(ln.name, ln.y, track) for ln in lines)
+    lines = tuple(ln if ln.track is not None or track is None or none else Line(ln.name, ln.y, track)
+                  for ln, none in zip(lines, bare))
+    tracked = [ln.track is not None for ln in lines]
+    if any(tracked) and not all(tracked):
+        k = tracked.index(False)
+        key = f"lines[{k}].track.model" if bare[k] else f"lines[{k}].track"
+        raise top.error(key, f"line {lines[k].name!r} has no track while line {lines[tracked.index(True)].name!r} has "
+                             "one: ballasted track under some lines and wheels on the bare deck under others is not "
+                             "modelled; give every line a track ([track] for all, or [lines.track] each), or none")
+    dd = {ln.track.deck_damping_only for ln in lines if ln.track is not None}
+    if len(dd) > 1:
+        first = lines[0].track.deck_damping_only
+        k = next(i for i, ln in enumerate(lines) if ln.track.deck_damping_only != first)
+        raise top.error(f"lines[{k}].track.deck_damping_only", "the lines' tracks must agree on deck_damping_only "
+                                                                "(the damping of one model)")
     names = [ln.name for ln in lines]
-    if line is not None and line not in names:
-        raise top.error("train.line", f"no line {line!r}; the lines are {', '.join(repr(n) for n in names)}")
-    runs = (TrainRun(train, line or names[0], direction, delay),)
+    for (_, (line, _, _)), key in zip(trains, where):
+        if line is not None and line not in names:
+            raise top.error(key, f"no line {line!r}; the lines are {', '.join(repr(n) for n in names)}")
+    runs = tuple(TrainRun(t, line or names[0], d, s) for t, (line, d, s) in trains)
     return lines, runs, lines[0].track, irregularity
 
 

@@ -190,6 +190,27 @@ def _check_lines(case: Case) -> None:
                              f"{', '.join(sorted(known))}")
     if case.runs and case.runs[0].train is not case.train:
         raise ValueError("the first train run's train must be the case's train")
+    tracked = [ln.track is not None for ln in case.lines]
+    if any(tracked) and not all(tracked):
+        bare = ", ".join(repr(ln.name) for ln in case.lines if ln.track is None)
+        raise ValueError(f"some lines have a track and line(s) {bare} none: a deck with ballasted track under some "
+                         "lines and wheels on the bare deck under others is not modelled; give every line a track "
+                         "([track] for all, or [lines.track] each), or none")
+    if len({ln.track.deck_damping_only for ln in case.lines if ln.track is not None}) > 1:
+        raise ValueError("the lines' tracks must agree on deck_damping_only (the damping of one model)")
+    included = [(ln.y, ln.track.mass_per_metre) for ln in case.lines if ln.track is not None
+                and ln.track.deck_mass_includes_track]
+    if len(included) > 1 and float(case.bridge.span_mass.min()) <= sum(m for _, m in included):
+        raise ValueError(f"the deck mass ({float(case.bridge.span_mass.min()):g} kg/m) is smaller than the modelled "
+                         f"tracks of the lines ({sum(m for _, m in included):g} kg/m) it is said to include; set "
+                         "deck_mass_includes_track = false")
+    polar = sum(m * y * y for y, m in included)
+    if case.bridge.has_torsion and polar and float(case.bridge.span_polar_mass.min()) <= polar:
+        raise ValueError(f"the deck's polar mass ({float(case.bridge.span_polar_mass.min()):g} kg m^2/m) is smaller "
+                         f"than that of the modelled tracks at their y ({polar:g} kg m^2/m, mass y^2) it is said to "
+                         "include; set deck_mass_includes_track = false, or check polar_mass")
+    if len(case.lines) > 1 and case.bridge.has_joints:
+        raise ValueError("several lines on a chain of decks (joints) are not modelled: give one line")
     if case.eccentric and not case.bridge.has_torsion:
         where = [f"line {ln.name!r} at y = {ln.y:g} m" for ln in case.line_list if ln.y != 0.0]
         where += [f"output {o.name!r} at y = {o.y:g} m" for o in case.outputs if o.y != 0.0]
@@ -198,6 +219,12 @@ def _check_lines(case: Case) -> None:
     for o in case.outputs:
         if o.layer != "deck" and o.y != 0.0 and not any(ln.y == o.y and ln.track is not None for ln in case.line_list):
             raise ValueError(f"output {o.name!r} on the {o.layer} at y = {o.y:g} m: no line with a track lies there")
+        on = [ln for ln in case.lines if ln.track is not None and ln.y == o.y]
+        if o.layer != "deck" and on:  # the layer of that line's own track
+            lo, hi = layer_extent(case.bridge, on[0].track, o.layer)
+            if not (lo - 1e-9 <= o.x <= hi + 1e-9):
+                raise ValueError(f"output {o.name!r} at x = {o.x} m is outside the {o.layer} of line {on[0].name!r} "
+                                 f"[{lo:g}, {hi:g}] m")
 
 
 def _chain_outputs(bridge: Bridge) -> tuple[OutputPoint, ...]:

@@ -26,7 +26,7 @@ from ..model.limits import force_requested
 from ..model.profile import Profile
 from ..model.track import DiscreteSupport
 from ..model.train_models import train_model
-from ..passage import Passage, line_kinks, passage, surface_kinks, vehicle_window
+from ..passage import Passage, line_kinks, passage, several_trains, surface_kinks, vehicle_window
 from .base import Prepared, RunResult, Solver, output_observation, run_result, section_plan, torsion_plan
 
 if TYPE_CHECKING:
@@ -70,6 +70,19 @@ class FESolver(Solver):
                            "wheels in contact with the deck off its axis (on w + y phi) are not modelled; give the line "
                            "a track ([lines.track] or [track], the wheels then run on its rail), put it on the axis, or "
                            "run the train as model = \"moving-loads\"", key="train.model")
+        if several_trains(case):
+            runs = case.train_runs
+            what = (f"{len(runs)} trains" if len(runs) > 1 else
+                    "a train run in reverse" if runs[0].reverse else f"a train delayed by {runs[0].delay_s:g} s")
+            key = "trains" if len(runs) > 1 else "train.direction" if runs[0].reverse else "train.delay_s"
+            if case.interaction:
+                return Refusal(f"{what} as vehicles ({case.train_model!r}): several trains, a reverse run or a delay "
+                               "are modelled for moving loads only (their sum is then exact); run the trains as "
+                               "model = \"moving-loads\", or one train forward from t = 0", key="train.model"
+                               if not case.runs or len(runs) == 1 else "trains[0].model")
+            if case.analysis.train_acceleration != 0.0:
+                return Refusal(f"{what} with train_acceleration: trains that accelerate or brake are modelled one at a "
+                               "time, forward from t = 0", key=key)
         return None
 
     def prepare(self, case: Case, structure: Structure | None = None, *, force: bool | None = None) -> Prepared:
@@ -96,16 +109,23 @@ class FESolver(Solver):
         self.check_scope(case)
         track = case.track
         forced = force_requested(force)
+        lines = case.lines or None
         if case.interaction and track is not None and track.rail_element_length is None \
                 and isinstance(track.support, DiscreteSupport):
             # a wheel samples the rail's curvature, which kinks at every railpad: with one element
             # per sleeper bay the contact force is off by ~5 % of the axle load at 250 km/h (Model
             # III), with two it is converged to 0.7 % (docs/interaction-validation.md)
             track = replace(track, rail_element_length=track.support.d_s / 2)
+            if lines:  # the vehicles' line's rail (the first line carries the case's track)
+                on = case.train_runs[0].line
+                lines = tuple(replace(ln, track=replace(ln.track, rail_element_length=ln.track.support.d_s / 2))
+                              if ln.name == on and isinstance(ln.track.support, DiscreteSupport)
+                              and ln.track.rail_element_length is None else ln for ln in lines)
+                track = lines[0].track
 
         def build():
             guards.check_model_size(case, track, force=forced)
-            return build_structure(case.bridge, track, cutoff_hz=case.analysis.cutoff_frequency)
+            return build_structure(case.bridge, track, cutoff_hz=case.analysis.cutoff_frequency, lines=lines)
 
         if case.analysis.dt is None:  # the automatic step needs the model's cut-off: the model first
             guards.check_units(case)
@@ -135,10 +155,11 @@ class FESolver(Solver):
             )
         vehicles, profile, entry = None, Profile.none(), None
         if case.interaction:
-            vehicles = build_vehicle_system(structure.system, structure.running_dofs, case.train, case.train_model)
+            on = structure.on_line(case.train_runs[0].line)  # the running surface of the vehicles' line
+            vehicles = build_vehicle_system(on.system, on.running_dofs, case.train, case.train_model)
             # vehicles enter in the static equilibrium of an infinite track, not dropped from
             # rigid ground into the rail's deflection at the clamped model end (issue 15)
-            entry = entry_correction(structure, track, case.train.offsets, vehicles.static_load)
+            entry = entry_correction(on, on.track, case.train.offsets, vehicles.static_load)
             _check_vehicle_scheme(case, integrator, vehicles)
             if case.contact is not None:
                 # the wheel on its Hertz spring (rail held), 187 Hz for the AVE S-103: measured on the
@@ -152,7 +173,7 @@ class FESolver(Solver):
                         f"contact forces at kinks and bumps are not converged; use dt <= {1.0 / (20.0 * f_h):.2g} s"
                     )
             if case.irregularity is not None:
-                profile = case.irregularity.profile((float(structure.running_x[0]), float(structure.running_x[-1])))
+                profile = case.irregularity.profile((float(on.running_x[0]), float(on.running_x[-1])))
         elif case.irregularity is not None:
             notes.append("the irregularity is ignored: moving loads do not follow the running surface")
         sections = section_plan(case, structure, notes)
@@ -165,6 +186,8 @@ class FESolver(Solver):
         """One passage, integrated alone (the one-lane case of the lockstep kernels)."""
         if prepared.vehicles is not None:
             return self._vehicle_run(prepared, speed_kmh)
+        if several_trains(prepared.case):
+            return self._integrate_trains(prepared, [speed_kmh])[0]
         return self._integrate(prepared, [_loads(prepared, speed_kmh)], batch_width=1)[0]
 
     def run_many(self, prepared: Prepared, speeds_kmh) -> list[RunResult]:
@@ -178,6 +201,8 @@ class FESolver(Solver):
             return [self._vehicle_run(prepared, v) for v in speeds_kmh]
         from ..integrate import BATCH_WIDTH
 
+        if several_trains(prepared.case):
+            return self._integrate_trains(prepared, list(speeds_kmh))
         passages = [_loads(prepared, v) for v in speeds_kmh]
         out = []
         # a lockstep batch at a time: the section forces' records are reduced to the forces at
@@ -217,6 +242,38 @@ class FESolver(Solver):
         return [run_result(p, q.passage, h, elapsed * q.passage.n_steps / total,
                            forces=_forces(p, h, q.forces, q.forces.values),
                            torsion=_torsion(p, h, q.forces, q.forces.values)) for q, h in zip(group, hists)]
+
+    def _integrate_trains(self, p: Prepared, speeds_kmh: list) -> list[RunResult]:
+        """Passages of several trains (or of one reversed or delayed) as moving loads: each
+        train integrated from rest on its own line's running surface, the trains of a line in
+        lockstep, and their histories summed -- the response of the linear model to all the
+        trains' loads at once (superposition, exact to rounding; tests/test_meeting_trains.py checks it
+        against runs of the trains one by one)."""
+        from ..integrate import BATCH_WIDTH
+
+        case = p.case
+        t0 = time.perf_counter()
+        parts = [_train_parts(p, passage(case, v)) for v in speeds_kmh]
+        hists: list[list] = [[None] * len(g) for g in parts]
+        for line in dict.fromkeys(q.line for q in parts[0]):  # the trains of one line together
+            where = [(i, j) for i, g in enumerate(parts) for j, q in enumerate(g) if q.line == line]
+            for a in range(0, len(where), BATCH_WIDTH):
+                chunk = where[a:a + BATCH_WIDTH]
+                got = p.integrator.integrate_many(
+                    p.structure.system, [parts[i][j].loads.forces for i, j in chunk],
+                    [parts[i][j].loads.state0 for i, j in chunk], case.analysis.dt,
+                    [parts[i][j].loads.passage.n_steps for i, j in chunk], p.observation, sections=_section_rows(p),
+                )
+                for (i, j), h in zip(chunk, got):
+                    hists[i][j] = h
+        elapsed = (time.perf_counter() - t0) / max(len(speeds_kmh), 1)
+        out = []
+        for g, hs in zip(parts, hists):
+            h = _summed(hs)
+            loads = [q.loads for q in g]
+            out.append(run_result(p, g[0].loads.passage, h, elapsed, forces=_train_forces(p, hs, loads),
+                                  torsion=_train_torsion(p, h, loads)))
+        return out
 
     def _vehicle_run(self, p: Prepared, speed_kmh: float) -> RunResult:
         """One passage of a train of vehicles in contact (:mod:`railbridge.interaction`)."""
@@ -291,19 +348,80 @@ def _check_vehicle_scheme(case: Case, integrator, vehicles) -> None:
         )
 
 
+@dataclass(frozen=True)
+class _TrainPart:
+    """One train of a passage with several: its line and its moving loads."""
+
+    line: str
+    loads: _Loads
+
+
+def _train_parts(p: Prepared, q: Passage) -> list[_TrainPart]:
+    """Each train of passage ``q`` (:attr:`Passage.trains`) as moving loads on its line."""
+    out = []
+    for tl in q.trains:
+        s = p.structure.on_line(tl.line)
+        one = Passage(q.speed_kmh, tl.speed, 0.0, tl.pos0, tl.loads, q.n_steps, q.t_last_axle_off)
+        out.append(_TrainPart(tl.line, _moving_loads(s, one, tl.y)))
+    return out
+
+
+def _summed(hs):
+    """The sum of the histories ``hs`` of the same steps (superposition)."""
+    from ..integrate.base import History
+
+    def add(name):
+        vals = [getattr(h, name) for h in hs]
+        return None if vals[0] is None else np.sum(vals, axis=0)
+
+    final = State(*(np.sum([getattr(h.final, k) for h in hs], axis=0) for k in ("u", "v", "a")))
+    return History(hs[0].t, add("displacement"), add("acceleration"), final, hs[0].integrator, add("sections"))
+
+
+def _train_forces(p: Prepared, hs, loads: list[_Loads]):
+    """The section forces of several trains: each train's records and axle terms, summed."""
+    if p.sections is None:
+        return None
+    from ..fe.section_forces import forces_from_rows
+
+    n, dt = _n_section_rows(p), p.case.analysis.dt
+    M = V = None
+    for h, q in zip(hs, loads):
+        f = q.forces
+        m, v = forces_from_rows(p.sections.sections, h.sections[:, :n], f.pos0, f.speed, dt, f.values, 0.0)
+        M, V = (m, v) if M is None else (M + m, V + v)
+    return p.sections.of(M, V)
+
+
+def _train_torsion(p: Prepared, h, loads: list[_Loads]):
+    """The torsional moments and twist of several trains: the summed records, every train's
+    axles with their torques at their line's y."""
+    if p.torsion is None:
+        return None
+    dt = p.case.analysis.dt
+    n = h.sections.shape[0]
+    t = np.arange(n) * dt
+    pos = np.concatenate([q.forces.pos0[None, :] + q.forces.speed * t[:, None] for q in loads], axis=1)
+    torques = np.concatenate([np.asarray(q.forces.values, dtype=float) * q.forces.eccentricity for q in loads])
+    return p.torsion.result(h.sections[:, _n_section_rows(p):], pos, torques, dt)
+
+
 def _loads(p: Prepared, speed_kmh: float) -> _Loads:
     """The moving forces of a passage on the running line and the state at t = 0."""
-    from ..fe.shape import add_moving_forces
+    name = p.case.train_runs[0].line
+    return _moving_loads(p.structure.on_line(name), passage(p.case, speed_kmh), p.case.line(name).y)
+
+
+def _moving_loads(s: Structure, q: Passage, y: float) -> _Loads:
+    """The moving forces of passage ``q``'s loads on the running surface of ``s`` (a line at
+    ``y`` [m]) and the state at t = 0."""
+    from ..fe.shape import add_moving_forces, add_moving_torques
     from ..integrate.banded import cholesky_solve_inplace, factor
 
-    from ..fe.shape import add_moving_torques
-
-    s = p.structure
-    q = passage(p.case, speed_kmh)
-    if s.has_torsion:
+    if s.has_torsion and s.track is None:
         from ..fe.torsion import running_line
 
-        line = running_line(s, p.case.line(p.case.train_runs[0].line).y)
+        line = running_line(s, y)
         forces = MovingForces(line.x, line.dofs, q.pos0, q.loads, q.speed, q.acceleration, line.twist, line.y)
     else:
         forces = MovingForces(s.running_x, s.running_dofs, q.pos0, q.loads, q.speed, q.acceleration)

@@ -31,6 +31,7 @@ import numpy as np
 from ..model.limits import force_requested
 from ..model.time_step import MODAL_STEPS_PER_CUTOFF, MODAL_TORSION_STEPS_PER_CUTOFF
 from ..passage import passages as make_passages
+from ..passage import several_trains
 from .base import (PassageMaxima, Prepared, Refusal, RunResult, Solver, output_observation, run_result, section_plan,
                    torsion_plan)
 
@@ -74,6 +75,10 @@ class ModalSolver(Solver):
             return Refusal("a train that accelerates or brakes runs with solver = \"fe\" only (the modal solver's "
                            "loads move at constant speed)", key="analysis.train_acceleration")
         why = modal_refusal(case)
+        if why is None and several_trains(case):
+            return Refusal("several trains, a reverse run or a delay run with solver = \"fe\" (the modal solver "
+                           "takes one train forward from t = 0)", key="trains" if len(case.train_runs) > 1 else
+                           "train.direction" if case.train_runs[0].reverse else "train.delay_s")
         return None if why is None else Refusal(why)
 
     def with_time_step(self, case: Case, structure: Structure) -> Case:
