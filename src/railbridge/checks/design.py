@@ -19,8 +19,10 @@
 5. checks the peak deck acceleration (A2.4.4.2.1, filtered to the cut-off, over every deck
    node), the dynamic factor against Φ × α × (LM71 "+" SW/0) (6.4.6.5) on the deflection at
    every deck output and on the moments and shears over the deck grid
-   (:mod:`railbridge.checks.deck_rows`), the car-body acceleration of multibody trains, and
-   says what is not checked: the deck twist (a plane model has no twist) and, for
+   (:mod:`railbridge.checks.deck_rows`), the car-body acceleration of multibody trains, the
+   deck twist of A2.4.4.2.2 on a deck with torsion (:mod:`railbridge.checks.twist`; Figure
+   6.9's torsion test n_T > 1.2 n0 in step 1), and says what is not checked: the deck twist
+   on a plane model (it has no twist) and, for
    sprung-mass trains, the car-body acceleration of A2.4.4.3 (the per-axle model has no car
    body).
 
@@ -118,7 +120,10 @@ def _variant(case: Case, train: Train, mass: float, settings: DesignSettings) ->
         if bridge.deck_damping:  # a chain of decks: each deck's ratio, Δζ of its own span
             bridge = dataclasses.replace(bridge, deck_damping=tuple(_with_delta_zeta(bridge, k) for k in
                                                                     range(len(bridge.decks))))
-    variant = dataclasses.replace(case, bridge=bridge, train=train, train_model=model).with_speeds(settings.speeds_kmh())
+    # a case with lines: the design train runs on the line of the case's (first) train
+    runs = tuple(dataclasses.replace(r, train=train) for r in case.runs[:1])
+    variant = dataclasses.replace(case, bridge=bridge, train=train, train_model=model,
+                                  runs=runs).with_speeds(settings.speeds_kmh())
     solver = design_solver(variant)
     return dataclasses.replace(variant, analysis=dataclasses.replace(variant.analysis, solver=solver))
 
@@ -224,6 +229,10 @@ def _run_train(case: Case, deck_points: dict, structure, settings: DesignSetting
                                                                  prepared.structure.modes)[0]))
     if prepared.method.estimate is not None:
         out["estimate"] = prepared.method.estimate
+    twists = [(r["max_twist_m"], v) for v, rows in rows_by_speed.items() for r in rows
+              if r.get("max_twist_m") is not None and np.isfinite(r["max_twist_m"])]
+    if twists:  # a deck with torsion: the largest deck twist over 3 m of the passages
+        out["max_twist_m"], out["speed_max_twist_kmh"] = (float(t) for t in max(twists))
     return out
 
 
@@ -272,7 +281,9 @@ def design_check(case: Case, *, base_dir: str | Path = ".", case_file: str | Non
     if not deck_points:
         raise CaseError("the design check needs at least one [[output]] on the deck", key="output", source=case_file)
     structure = build_structure(bridge, case.track, cutoff_hz=case.analysis.cutoff_frequency)
-    f1 = float(structure.frequencies[0])
+    # n0 of Figure 6.9 and the basis: the first *bending* frequency (a deck with torsion may
+    # twist at a lower one)
+    f1 = float(structure.bending_frequencies[0] if structure.has_torsion else structure.frequencies[0])
     if chain:  # a viaduct: every deck with its own basis, f1 and decision (checks.viaduct)
         bases = span_bases(bridge, s)
         basis = dataclasses.replace(bases[0], span_bases=tuple(bases))
@@ -281,7 +292,13 @@ def design_check(case: Case, *, base_dir: str | Path = ".", case_file: str | Non
     else:
         basis = check_basis(bridge, s)
         f1_spans = f1
-        decision = dynamic_analysis_required(s.line_speed_kmh, bridge.spans, f1, continuous)
+        n_T = None
+        if structure.has_torsion:  # Figure 6.9's torsion test: n_T against 1.2 n0
+            from ..fe.torsion import first_torsional_frequency
+
+            n_T = first_torsional_frequency(structure)
+        decision = dynamic_analysis_required(s.line_speed_kmh, bridge.spans, f1, continuous,
+                                             n_torsion=n_T if n_T is not None and np.isfinite(n_T) else None)
     deflection, comfort, static = static_rows(structure, basis, s)
     checks = [deflection, comfort]
     if chain:
@@ -334,7 +351,14 @@ def design_check(case: Case, *, base_dir: str | Path = ".", case_file: str | Non
                    if len(bodies) < len(runs) else "")))
         elif any(r["max_sprung_acceleration_ms2"] is not None for r in runs):
             checks.append(car_body_comfort_not_assessed(s.comfort_level))
-    checks.append(twist_not_checked())
+    if structure.has_torsion:
+        from .twist import dynamic_twist, twist_check
+
+        ys = sorted({ln.y for ln in case.line_list}, key=abs)
+        checks.append(twist_check(structure, s.line_speed_kmh, basis.Phi, basis.alpha, ys, dynamic_twist(runs),
+                                  basis.phi_name))
+    else:
+        checks.append(twist_not_checked())
     envelopes = {f"{r['train']}/{r['mass']}": r.pop("envelope") for r in runs}
     for r in runs:
         r.pop("points", None)

@@ -249,7 +249,7 @@ _ASSUMED_NOT_CHECKED = (
 
 
 def dynamic_analysis_required(line_speed_kmh: float, spans: float | Sequence[float], n0: float,
-                              continuous: bool) -> Decision:
+                              continuous: bool, n_torsion: float | None = None) -> Decision:
     """A simplified decision path of EN 1991-2 6.4.4, Figure 6.9: is a dynamic analysis
     required, or does a static analysis with the dynamic factor Φ (6.4.5) suffice?
 
@@ -278,6 +278,11 @@ def dynamic_analysis_required(line_speed_kmh: float, spans: float | Sequence[flo
         First natural bending frequency of the bridge loaded by permanent actions [Hz], > 0.
     continuous : bool
         Continuous over the intermediate supports.
+    n_torsion : float, optional
+        The first torsional frequency n_T [Hz] of a model with torsion: where the path would
+        end in "not required", n_T <= 1.2 n0 requires a dynamic analysis (the figure's torsion
+        test, as the check reads it), and n_T > 1.2 n0 is stated as checked; None (a plane
+        model): assumed, as the reasons say.
     """
     V = float(line_speed_kmh)
     if not V > 0 or not n0 > 0:
@@ -309,12 +314,21 @@ def dynamic_analysis_required(line_speed_kmh: float, spans: float | Sequence[flo
             low_speed,
             f"The first natural frequency n0 = {n0:.4g} Hz is above the upper limit {lim.upper:.4g} Hz of the band "
             f"{band}: a dynamic analysis is required.",))
+    within = (low_speed,
+              f"The bridge is simply supported with a span L = {L:g} m within the 4-100 m range of Figure 6.10.")
+    if n_torsion is not None and not n_torsion > 1.2 * n0:
+        return Decision(True, "torsion-close-to-bending", (
+            *within,
+            f"The first natural frequency n0 = {n0:.4g} Hz lies within the limits {band}, but the first torsional "
+            f"frequency n_T = {n_torsion:.4g} Hz does not exceed 1.2 n0 = {1.2 * n0:.4g} Hz: a dynamic analysis "
+            "(with torsion) is required (EN 1991-2 Figure 6.9, as this check reads it).",))
+    torsion = (f"Checked: the first torsional frequency n_T = {n_torsion:.4g} Hz exceeds 1.2 n0 = {1.2 * n0:.4g} Hz "
+               "(EN 1991-2 Figure 6.9, as this check reads it).",) if n_torsion is not None else _ASSUMED_NOT_CHECKED[:1]
     return Decision(False, "n0-within-limits", (
-        low_speed,
-        f"The bridge is simply supported with a span L = {L:g} m within the 4-100 m range of Figure 6.10.",
+        *within,
         f"The first natural frequency n0 = {n0:.4g} Hz lies within the limits {band}: a dynamic analysis is not "
         "required; the static analysis with the dynamic factor Φ (EN 1991-2 6.4.5) suffices.",
-        *_ASSUMED_NOT_CHECKED,
+        *torsion, *_ASSUMED_NOT_CHECKED[1:],
     ))
 
 
