@@ -134,13 +134,14 @@ def test_version(capsys):
     assert capsys.readouterr().out == f"railbridge {railbridge.__version__}\n"
 
 
-BUNDLED = ["reference-viaduct", "reference-viaduct-interaction", "reference-viaduct-track"]
+BUNDLED = ["reference-viaduct", "reference-viaduct-interaction", "reference-viaduct-track", "reference-viaduct-two-track"]
 BUNDLED_CHECKS = ["reference-viaduct-check", "stiff-15m-check"]  # run in tests/test_design_check.py
 BUNDLED_STUDIES = ["ave-vehicle-models-study", "hslm-15m-study", "reference-study"]  # run in tests/test_study.py
 BUNDLED_INVENTORIES = ["inventory"]  # run in tests/test_fleet.py
 # max mid-span deflection at 260 km/h, the ICE2 resonance: 5-6 cm with moving loads, with or
 # without track; far less with the vehicles' interaction (docs/interaction-validation.md)
 PEAK_260_M = {"reference-viaduct": (0.050, 0.060), "reference-viaduct-track": (0.050, 0.060),
+              "reference-viaduct-two-track": (0.050, 0.060),  # on the deck axis: the plane model's
               "reference-viaduct-interaction": (0.015, 0.030)}
 
 
