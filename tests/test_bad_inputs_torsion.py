@@ -127,6 +127,14 @@ CASES = [
      ["output 'r'", "outside the rail of line 'down'"]),
     ("output-sleeper-on-model-I-line", TWO + '\n[[output]]\nname = "s"\nx = 3.0\nlayer = "sleeper"\ny = -2.5\n',
      ["sleeper", "model I"]),
+    ("meet-and-delay", edit(MEET, "delay_s = 0.2", "delay_s = 0.2\nmeet_at_m = 10.0"), ["trains[1].meet_at_m", "not both"]),
+    ("meet-text", edit(MEET, "delay_s = 0.2", 'meet_at_m = "middle"'), ["trains[1].meet_at_m", "number"]),
+    ("meet-off-deck", edit(MEET, "delay_s = 0.2", "meet_at_m = 30.0"), ["meet_at_m = 30 m", "off the deck"]),
+    ("meet-same-direction", edit(MEET, 'direction = "reverse"\ndelay_s = 0.2', "meet_at_m = 10.0"),
+     ["runs forward like the first train", "delay_s"]),
+    ("meet-on-first", edit(MEET, 'model = "moving-loads"\n\n[[trains]]', 'model = "moving-loads"\nmeet_at_m = 5.0'
+                                                                        '\n\n[[trains]]'),
+     ["meet_at_m", "first"]),
     ("der-eccentric", edit(LINES, 'integrator = "newmark"  # average acceleration (beta = 1/4, gamma = 1/2)', 'solver = "der"'), ["analysis.solver", "torsional modes"]),
     ("lir-eccentric-output", output("y = 6.0", edit(TORSION, 'integrator = "newmark"  # average acceleration (beta = 1/4, gamma = 1/2)', 'solver = "lir"')),
      ["analysis.solver", "output 'edge' at y = 6 m"]),
@@ -167,3 +175,21 @@ def test_valid_torsion_cases_are_accepted():
     assert case.outputs[-1].y == 6.0
     case = parse_case(tomllib.loads(bridge('support_torsional_stiffness = ["fork", 1e10]')))
     assert case.bridge.torsion.support_torsion == (None, 1e10)
+
+
+def test_a_study_sweeps_the_meeting_position(tmp_path):
+    """A study axis ``trains[1].meet_at_m`` (an array of tables by its index): every case
+    places the second train's meeting with the first there."""
+    from railbridge.io.study_file import load_study
+
+    (tmp_path / "meet.toml").write_text(edit(MEET, "delay_s = 0.2", "meet_at_m = 5.0"), encoding="utf-8")
+    (tmp_path / "study.toml").write_text(
+        'title = "meeting position"\ncase = "meet.toml"\n\n[[axis]]\nname = "meet"\nkey = "trains[1].meet_at_m"\n'
+        "values = [3.0, 11.75, 20.0]\n", encoding="utf-8")
+    study = load_study(tmp_path / "study.toml")
+    assert [c.case.runs[1].meet_at_m for c in study.cases] == [3.0, 11.75, 20.0]
+    (tmp_path / "bad.toml").write_text(
+        'title = "meeting position"\ncase = "meet.toml"\n\n[[axis]]\nname = "meet"\nkey = "trains[2].meet_at_m"\n'
+        "values = [3.0]\n", encoding="utf-8")
+    with pytest.raises(Exception, match=r"trains\[2\].*2 \[\[trains\]\] table"):
+        load_study(tmp_path / "bad.toml")

@@ -172,3 +172,40 @@ def test_following_trains_are_one_long_train():
     T1, T2 = both.torsion.torque[:n], one.torsion.torque[:n]
     assert np.abs(T1 - T2).max() <= 1e-9 * np.abs(T2).max()
     assert both.torsion.max_twist == pytest.approx(one.torsion.max_twist, rel=1e-9)
+
+
+@pytest.mark.parametrize("x_meet, first_reverse", [(8.0, False), (1.0, False), (20.0, True)])
+def test_meet_at_m_brings_the_leading_axles_together_there(x_meet, first_reverse):
+    """``meet_at_m``: at the moment the first train's leading axle passes x, the other's is
+    there too, at every speed (the delay follows from the speed; where the other train would
+    have to start before t = 0, the first one waits instead)."""
+    from railbridge.passage import train_delays, train_loads
+
+    a = TrainRun(OTHER, "up", "reverse" if first_reverse else "forward")
+    b = TrainRun(TRAIN, "down", "forward" if first_reverse else "reverse", meet_at_m=x_meet)
+    case = torsion_case((a, b))
+    for kmh in (150.0, 300.0):
+        v = kmh / 3.6
+        ta, tb = train_loads(case, v)
+        assert min(train_delays(case, v)) == 0.0
+        t = (x_meet - ta.pos0[0]) / ta.speed  # the first train's leading axle at x
+        assert t > 0.0
+        assert tb.pos0[0] + tb.speed * t == pytest.approx(x_meet, abs=1e-9)
+
+
+def test_the_meeting_position_changes_the_worst_case():
+    """A sweep over the meeting position (here by hand; a study axis ``trains[1].meet_at_m``
+    does it): two 200 kN forces meeting over mid-span double the mid-span acceleration of one
+    (measured 1.61 against 0.81 m/s^2: both at the antinode at once) while their torques
+    there cancel (the twist 4.04e-5 m, below the 4.57e-5 of a meeting 3 m from the support
+    and the 4.15e-5 of one force alone): the worst meeting position depends on the effect."""
+    res = {}
+    for x in (3.0, L / 2):
+        runs = (TrainRun(TRAIN, "up"), TrainRun(TRAIN, "down", "reverse", meet_at_m=x))
+        res[x] = run(torsion_case(runs))
+    alone = run(torsion_case((TrainRun(TRAIN, "up"),)))
+    acc = {x: np.abs(r.acceleration[:, 0]).max() for x, r in res.items()}
+    assert acc[L / 2] > 1.8 * np.abs(alone.acceleration[:, 0]).max()
+    assert acc[L / 2] > 1.1 * acc[3.0]
+    assert res[L / 2].torsion.max_twist < 0.95 * res[3.0].torsion.max_twist
+    assert res[3.0].torsion.max_twist > alone.torsion.max_twist

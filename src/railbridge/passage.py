@@ -23,7 +23,7 @@ if TYPE_CHECKING:
     from .model.case import Case
     from .model.profile import Profile
 
-__all__ = ["Passage", "TrainLoads", "train_loads", "several_trains", "passage", "passages", "speed_ms", "line_track", "passage_duration", "entry_position", "start_position",
+__all__ = ["Passage", "TrainLoads", "train_loads", "train_delays", "several_trains", "passage", "passages", "speed_ms", "line_track", "passage_duration", "entry_position", "start_position",
            "vehicle_window", "VEHICLE_WINDOW_APPROACH", "surface_kinks", "line_kinks"]
 
 #: Track [m] on each approach that vehicle results are reported for (the embankment-bridge
@@ -103,6 +103,30 @@ def _lead(case: Case, line: str, v: float) -> float:
     return -v * case.analysis.dt if case.bridge.left_end_moves else 0.0
 
 
+def train_delays(case: Case, v: float) -> list[float]:
+    """Each train's delay [s] at speed ``v`` [m/s]: its ``delay_s``, or for a train given
+    ``meet_at_m`` = x the delay that brings its leading axle to x when the first train's gets
+    there (opposite directions: ``d = d_1 + (2 x - L - l_1 + l) / v`` for a first train
+    forward, ``d_1 + (L - 2 x - l_1 + l) / v`` reverse, ``l`` each train's entry lead
+    :func:`_lead`); when that is negative the other trains wait instead (all delays
+    shifted to make the smallest 0)."""
+    runs = case.train_runs
+    L = case.bridge.length
+    first = runs[0]
+    l1 = -_lead(case, first.line, v)
+    out = []
+    for r in runs:
+        if r.meet_at_m is None:
+            out.append(r.delay_s)
+            continue
+        lr = -_lead(case, r.line, v)
+        x = r.meet_at_m
+        gap = (2 * x - L + l1 - lr) if not first.reverse else (L - 2 * x + l1 - lr)
+        out.append(first.delay_s + gap / v)
+    low = min(out)
+    return [d - low for d in out] if low < 0.0 else out
+
+
 def train_loads(case: Case, v: float) -> tuple[TrainLoads, ...]:
     """Every train of ``case`` at speed ``v`` [m/s]: a forward train enters the left end of
     its line's running surface ``delay_s`` after t = 0, a reverse one its right end, the
@@ -110,8 +134,8 @@ def train_loads(case: Case, v: float) -> tuple[TrainLoads, ...]:
     long at both ends)."""
     L = case.bridge.length
     out = []
-    for r in case.train_runs:
-        fwd = _lead(case, r.line, v) - r.train.offsets - v * r.delay_s
+    for r, delay in zip(case.train_runs, train_delays(case, v)):
+        fwd = _lead(case, r.line, v) - r.train.offsets - v * delay
         pos0, speed = (L - fwd, -v) if r.reverse else (fwd, v)
         out.append(TrainLoads(r.line, case.line(r.line).y, np.ascontiguousarray(pos0, dtype=float),
                               np.asarray(r.train.loads, dtype=float), speed))
@@ -226,8 +250,8 @@ def passage_duration(case: Case, speed_ms: float) -> tuple[float, float]:
     from .fe.travel import stop_time, time_to_travel
 
     if several_trains(case):  # at constant speed: the last train's last axle off the deck
-        off = max(r.delay_s + (case.bridge.length - _lead(case, r.line, speed_ms) + r.train.length) / speed_ms
-                  for r in case.train_runs)
+        off = max(d + (case.bridge.length - _lead(case, r.line, speed_ms) + r.train.length) / speed_ms
+                  for r, d in zip(case.train_runs, train_delays(case, speed_ms)))
         return off, off + case.analysis.free_vibration
     acc = case.analysis.train_acceleration
     d = case.bridge.length - start_position(case, speed_ms) + case.train.length

@@ -97,9 +97,10 @@ def parse_point_mass_y(t: Table) -> float:
     return check_offset(t)
 
 
-def parse_run_keys(t: Table) -> tuple[str | None, str, float]:
-    """``(line, direction, delay_s)`` of a train table (``[train]`` or ``[[trains]]``);
-    ``line`` None when not given (the first line)."""
+def parse_run_keys(t: Table) -> tuple:
+    """``(line, direction, delay_s, meet_at_m)`` of a train table (``[train]`` or
+    ``[[trains]]``); ``line`` None when not given (the first line), ``meet_at_m`` None when
+    not given."""
     line = t.string("line", None)
     direction = t.string("direction", "forward", choices=DIRECTIONS)
     raw = t.raw("delay_s", 0.0)
@@ -107,7 +108,14 @@ def parse_run_keys(t: Table) -> tuple[str | None, str, float]:
     if delay > 3600.0:
         raise t.error("delay_s", f"delay_s = {delay:g} s is more than an hour: the trains would not meet on the deck; "
                                  "is it in s?")
-    return line, direction, delay
+    meet = None
+    if t.has("meet_at_m"):
+        meet = check_number(t.raw("meet_at_m"), t.error, "meet_at_m", unit="m")
+        if t.has("delay_s"):
+            raise t.error("meet_at_m", "give delay_s or meet_at_m, not both (meet_at_m sets the delay)")
+    else:
+        t.allow("meet_at_m")
+    return line, direction, delay, meet
 
 
 def parse_lines(top: Table, base_dir, parse_track) -> tuple:
@@ -176,13 +184,13 @@ def parse_case_lines(top: Table, base_dir, track, irregularity, trains) -> tuple
     where = [f"trains[{i}].line" if several or top.has("trains") else "train.line" for i in range(len(trains))]
     if not top.has("lines"):
         top.allow("lines")
-        for (_, (line, _, _)), key in zip(trains, where):
+        for (_, (line, *_)), key in zip(trains, where):
             if line is not None and line != DEFAULT_LINE:
                 raise top.error(key, f"line {line!r} does not exist: without [[lines]] the case has one line, "
                                      f"{DEFAULT_LINE!r}, at y = 0 (add [[lines]] with name = {line!r})")
-        if not several and trains[0][1][1:] == ("forward", 0.0):
+        if not several and trains[0][1][1:] == ("forward", 0.0, None):
             return (), (), track, irregularity
-        return (), tuple(TrainRun(t, DEFAULT_LINE, d, s) for t, (_, d, s) in trains), track, irregularity
+        return (), tuple(TrainRun(t, DEFAULT_LINE, d, s, m) for t, (_, d, s, m) in trains), track, irregularity
     from .case_file import _parse_track
 
     lines, irregs, bare = parse_lines(top, base_dir, _parse_track)
@@ -208,10 +216,10 @@ def parse_case_lines(top: Table, base_dir, track, irregularity, trains) -> tuple
         raise top.error(f"lines[{k}].track.deck_damping_only", "the lines' tracks must agree on deck_damping_only "
                                                                 "(the damping of one model)")
     names = [ln.name for ln in lines]
-    for (_, (line, _, _)), key in zip(trains, where):
+    for (_, (line, *_)), key in zip(trains, where):
         if line is not None and line not in names:
             raise top.error(key, f"no line {line!r}; the lines are {', '.join(repr(n) for n in names)}")
-    runs = tuple(TrainRun(t, line or names[0], d, s) for t, (line, d, s) in trains)
+    runs = tuple(TrainRun(t, line or names[0], d, s, m) for t, (line, d, s, m) in trains)
     return lines, runs, lines[0].track, irregularity
 
 

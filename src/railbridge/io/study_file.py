@@ -141,9 +141,22 @@ def file_sha256(path: str | Path) -> str:
 
 
 def _set(data: dict, key: str, value: Any) -> None:
+    """``data[key] = value`` for a dotted key path; a part ``name[i]`` is the i-th table of an
+    array of tables (``trains[1].meet_at_m``), which must exist."""
+    import re
+
     parts = key.split(".")
     d = data
     for p in parts[:-1]:
+        m = re.fullmatch(r"(.+)\[(\d+)\]", p)
+        if m:
+            arr = d.get(m.group(1))
+            i = int(m.group(2))
+            if not isinstance(arr, list) or i >= len(arr) or not isinstance(arr[i], dict):
+                n = len(arr) if isinstance(arr, list) else 0
+                raise ValueError(f"'{p}': the base case has {n} [[{m.group(1)}]] table(s)")
+            d = arr[i]
+            continue
         d = d.setdefault(p, {})
         if not isinstance(d, dict):
             raise ValueError(f"'{p}' is not a table")

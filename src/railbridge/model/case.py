@@ -190,6 +190,16 @@ def _check_lines(case: Case) -> None:
                              f"{', '.join(sorted(known))}")
     if case.runs and case.runs[0].train is not case.train:
         raise ValueError("the first train run's train must be the case's train")
+    for i, r in enumerate(case.runs):
+        if r.meet_at_m is None:
+            continue
+        if i == 0:
+            raise ValueError("meet_at_m places a train against the first one: give it on a later train, not the first")
+        if r.direction == case.runs[0].direction:
+            raise ValueError(f"train {i} runs {r.direction} like the first train: only trains running the other way "
+                             "meet it (give delay_s for a following train)")
+        if not 0.0 <= r.meet_at_m <= case.bridge.length:
+            raise ValueError(f"meet_at_m = {r.meet_at_m:g} m is off the deck [0, {case.bridge.length:g}] m")
     tracked = [ln.track is not None for ln in case.lines]
     if any(tracked) and not all(tracked):
         bare = ", ".join(repr(ln.name) for ln in case.lines if ln.track is None)

@@ -70,12 +70,17 @@ class TrainRun:
     direction : {"forward", "reverse"}
     delay_s : float
         When its leading axle enters the model, after t = 0 [s] (>= 0).
+    meet_at_m : float or None
+        Instead of a delay (a train after the first, running the other way): the position x
+        [m] where its leading axle meets the first train's; its delay then follows from the
+        speed (:func:`railbridge.passage.train_delays`).
     """
 
     train: Train
     line: str = DEFAULT_LINE
     direction: Literal["forward", "reverse"] = "forward"
     delay_s: float = 0.0
+    meet_at_m: float | None = None
 
     def __post_init__(self):
         if self.direction not in DIRECTIONS:
@@ -83,6 +88,12 @@ class TrainRun:
         if not (isinstance(self.delay_s, (int, float)) and math.isfinite(self.delay_s) and self.delay_s >= 0):
             raise ValueError(f"delay_s must be a time >= 0 s, got {self.delay_s!r}")
         object.__setattr__(self, "delay_s", float(self.delay_s))
+        if self.meet_at_m is not None:
+            if not (isinstance(self.meet_at_m, (int, float)) and math.isfinite(self.meet_at_m)):
+                raise ValueError(f"meet_at_m must be a position in m, got {self.meet_at_m!r}")
+            if self.delay_s != 0.0:
+                raise ValueError("give delay_s or meet_at_m, not both")
+            object.__setattr__(self, "meet_at_m", float(self.meet_at_m))
 
     @property
     def reverse(self) -> bool:
