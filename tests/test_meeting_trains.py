@@ -209,3 +209,19 @@ def test_the_meeting_position_changes_the_worst_case():
     assert acc[L / 2] > 1.1 * acc[3.0]
     assert res[L / 2].torsion.max_twist < 0.95 * res[3.0].torsion.max_twist
     assert res[3.0].torsion.max_twist > alone.torsion.max_twist
+
+
+def test_the_sweep_prints_the_trains(tmp_path, capsys):
+    """`railbridge sweep` of a meeting names every train, its line, direction and timing, and
+    how they were combined (the assumptions a result rests on)."""
+    from railbridge.cli import main
+    from test_bad_inputs_torsion import MEET
+
+    (tmp_path / "meet.toml").write_text(MEET, encoding="utf-8")
+    assert main(["sweep", str(tmp_path / "meet.toml"), "--out", str(tmp_path / "res"), "--no-plots",
+                 "--workers", "1"]) == 0
+    out = capsys.readouterr().out
+    assert "first torsional frequency 7.52" in out
+    assert "train ICE2 forward on line 'up' (y = 2.5 m), from t = 0" in out
+    assert "train ICE2 reverse on line 'down' (y = -2.5 m), 0.2 s after t = 0" in out
+    assert "responses summed" in out

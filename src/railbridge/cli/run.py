@@ -27,6 +27,25 @@ def _sweep_executor(prepared, workers: int | None, scheduler: str | None):
     return make_executor(workers, scheduler)
 
 
+def _trains_text(case, structure) -> list[str]:
+    """What a deck with torsion or several trains adds to the model line: the first
+    torsional frequency, and each train's line, direction and timing."""
+    from ..passage import several_trains
+
+    out = []
+    if structure.has_torsion:
+        from ..fe.torsion import first_torsional_frequency
+
+        out.append(f"deck with torsion: first torsional frequency {first_torsional_frequency(structure):.3f} Hz")
+    if several_trains(case):
+        for r in case.train_runs:
+            when = (f"meeting the first at x = {r.meet_at_m:g} m" if r.meet_at_m is not None else
+                    f"{r.delay_s:g} s after t = 0" if r.delay_s else "from t = 0")
+            out.append(f"train {r.train.name} {r.direction} on line {r.line!r} (y = {case.line(r.line).y:g} m), {when}")
+        out.append("trains as moving loads, each integrated on its line and the responses summed (linear model)")
+    return out
+
+
 def _run_sweep(case_path: str, out: str, speeds, plots: bool, workers=None, scheduler=None) -> int:
     from ..io.case_file import load_case
     from ..io.sweep_files import SweepWriter
@@ -38,11 +57,14 @@ def _run_sweep(case_path: str, out: str, speeds, plots: bool, workers=None, sche
     t0 = time.perf_counter()
     prepared = prepare_case(case, case_path)
     s = prepared.structure
+    f1 = s.bending_frequencies[0] if s.has_torsion else s.frequencies[0]  # a deck may twist at a lower one
     print(
         f"{case.title}: {s.mesh.x.size - 1} elements, {s.n_dof} DOFs (half-bandwidth {s.bandwidth}), "
-        f"f1 = {s.frequencies[0]:.3f} Hz, cut-off {s.cutoff_hz:.1f} Hz, {prepared.integrator.name}, "
+        f"f1 = {f1:.3f} Hz, cut-off {s.cutoff_hz:.1f} Hz, {prepared.integrator.name}, "
         f"{dt_text(prepared.case.analysis.dt)}, {len(case.analysis.speeds_kmh)} speed(s)"
     )
+    for line in _trains_text(case, s):
+        print(f"  {line}")
     note = prepared.method.summary(prepared).get("method")
     if note:  # what a method that is not a time integration computes (and leaves out)
         print(f"  {prepared.solver.upper()}: {note}")
