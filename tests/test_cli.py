@@ -464,7 +464,9 @@ def test_interrupted_sweep_exits_130_and_keeps_finished_speeds(case_path, tmp_pa
     assert [float(r["speed_kmh"]) for r in rows] == [250.0, 255.0]
     assert json.loads((out / "summary.json").read_text(encoding="utf-8"))["complete"] is False
     assert not (out / "histories.nc").exists()
-    assert len(list((out / "runs").glob("*.nc"))) == 2
+    from railbridge.io.sweep_records import records_in
+
+    assert sorted(r["speed_kmh"] for _, r in records_in(out / "runs")) == [250.0, 255.0]
     # an incomplete folder is not plotted
     assert call("plot", out)[0] == 2
 

@@ -28,6 +28,7 @@ from railbridge.io.results import (
     write_text_atomic,
 )
 from railbridge.io.sweep_files import SweepWriter
+from railbridge.io.sweep_records import earlier_runs
 from railbridge.post.envelopes import ENVELOPE_COLUMNS, envelope_of, run_maxima
 from railbridge.solve import RunResult, prepare
 from railbridge.sweep import sweep
@@ -221,7 +222,10 @@ def test_interrupted_sweep_keeps_finished_speeds(tmp_path, three_speeds):
             raise KeyboardInterrupt  # Ctrl-C after the 2nd speed
 
     with pytest.raises(KeyboardInterrupt):
-        sweep(case, prepared=prepared, keep_histories=False, on_result=on_result)
+        try:
+            sweep(case, prepared=prepared, keep_histories=False, on_result=on_result)
+        finally:
+            writer.flush()  # what the command line does on Ctrl-C
 
     assert [r.speed_kmh for r in delivered] == [250.0, 255.0]
     env = read_envelope_csv(out / "envelope.csv")
@@ -235,13 +239,15 @@ def test_interrupted_sweep_keeps_finished_speeds(tmp_path, three_speeds):
     assert "governing" not in summary
     assert summary["analysis"]["speeds_kmh"] == [250.0, 255.0, 260.0]  # what was asked
     assert not (out / "histories.nc").exists()
-    # each finished speed's histories are kept, readable
-    kept = sorted((out / "runs").glob("*.nc"))
-    assert len(kept) == 2
-    for f, r in zip(kept, delivered):
-        ds = read_histories(f)
-        assert ds["speed_kmh"].values.tolist() == [r.speed_kmh]
-        np.testing.assert_array_equal(ds["displacement"].values[0], r.displacement)
+    # each finished speed's record is kept, and the histories of those that may govern (both:
+    # 250 is the lowest speed, 255 the largest so far), readable bit for bit
+    found, other = earlier_runs(out, writer.digest, case.analysis.speeds_kmh, prepared)
+    assert sorted(found) == [250.0, 255.0] and other == 0
+    for r in delivered:
+        got = found[r.speed_kmh].run
+        np.testing.assert_array_equal(got.displacement, r.displacement)
+        np.testing.assert_array_equal(got.acceleration, r.acceleration)
+        np.testing.assert_array_equal(got.forces.moment, r.forces.moment)
     assert (out / "case.toml").read_text(encoding="utf-8") == case_file.read_text(encoding="utf-8")
     assert leftovers(out) == []
 

@@ -29,6 +29,7 @@ from railbridge.io.case_file import load_case
 from railbridge.io.case_digest import settings_digest
 from railbridge.io.results import read_histories, read_json
 from railbridge.io.sweep_files import SweepWriter
+from railbridge.io.sweep_records import records_in
 from railbridge.solve import prepare, run_many
 from railbridge.sweep import pending_batches
 
@@ -104,6 +105,11 @@ def interrupt_after(monkeypatch, n):
     monkeypatch.setattr(SweepWriter, "add", add_then_interrupt)
 
 
+def finished_in(out) -> list[float]:
+    """The speeds whose records an interrupted sweep left in ``out/runs``."""
+    return sorted(float(r["speed_kmh"]) for _, r in records_in(out / "runs"))
+
+
 def assert_same_results(a, b):
     """Byte-identical envelope.csv; histories.nc with the same arrays, exactly."""
     assert (a / "envelope.csv").read_bytes() == (b / "envelope.csv").read_bytes()
@@ -151,7 +157,7 @@ def test_interrupted_sweep_resumes_bit_identical(case_file, reference, tmp_path,
         rc, _, err = call("sweep", case_file, "--speeds-kmh", SPEEDS, "--out", out, "--no-plots")
     assert rc == 130
     assert f"interrupted: {n_done} finished speed(s) kept in {out}; run the same command to resume" in err
-    assert len(list((out / "runs").glob("*.json"))) == n_done
+    assert finished_in(out) == ALL[:n_done]  # written on Ctrl-C, all of them
 
     batches = []
 

@@ -72,14 +72,16 @@ def _sweep_executor(prepared, workers: int | None, scheduler: str | None):
     return make_executor(workers, scheduler)
 
 
-def _run_sweep(case_path: str, out: str, speeds, plots: bool, workers=None, scheduler=None) -> int:
+def _run_sweep(case_path: str, out: str, speeds, plots: bool, workers=None, scheduler=None, histories=None) -> int:
     from .io.case_file import load_case
     from .io.sweep_files import SweepWriter
-    from .sweep import pending_batches, sweep
+    from .sweep import histories_of, pending_batches, sweep
 
     case = load_case(case_path)
     if speeds is not None:
         case = case.with_speeds(speeds)
+    if histories is not None:  # --histories overrides [analysis] histories
+        case = dataclasses.replace(case, analysis=dataclasses.replace(case.analysis, histories=histories))
     t0 = time.perf_counter()
     prepared = _prepare(case, case_path)
     s = prepared.structure
@@ -113,9 +115,10 @@ def _run_sweep(case_path: str, out: str, speeds, plots: bool, workers=None, sche
         bar.update(1)
 
     try:
-        result = sweep(case, prepared=prepared, keep_histories=False, on_result=on_result, executor=executor,
-                       done=writer.reused)
+        result = sweep(case, prepared=prepared, keep_histories=False, with_histories=writer.histories == "all",
+                       on_result=on_result, executor=executor, done=writer.reused)
     except KeyboardInterrupt:
+        writer.flush()
         bar.close()
         print(f"interrupted: {len(writer.runs)} finished speed(s) kept in {out}; run the same command to resume",
               file=sys.stderr)
@@ -123,7 +126,8 @@ def _run_sweep(case_path: str, out: str, speeds, plots: bool, workers=None, sche
     finally:
         executor.close()
     bar.close()
-    governing = writer.finish(result.compute_seconds, time.perf_counter() - t0)
+    governing = writer.finish(result.compute_seconds, time.perf_counter() - t0,
+                              histories_of=lambda v: histories_of(prepared, v))
     vehicles = governing.pop("vehicles_governing", None)
     for p, g in governing.items():
         print(
@@ -177,7 +181,7 @@ def cmd_run(args) -> int:
     # validated like the case file's speeds, so a bad value is exit 2, not a traceback
     speeds = parse_speeds(args.speed_kmh, lambda key, msg: CaseError(msg, key="--speed-kmh"))
     check_output_dir(args.out)
-    return _run_sweep(args.case, args.out, speeds, not args.no_plots, 1)
+    return _run_sweep(args.case, args.out, speeds, not args.no_plots, 1, histories=args.histories)
 
 
 def cmd_sweep(args) -> int:
@@ -187,7 +191,8 @@ def cmd_sweep(args) -> int:
     if args.speeds_kmh is not None:
         speeds = parse_speeds(args.speeds_kmh, lambda key, msg: CaseError(msg, key="--speeds-kmh"))
     check_output_dir(args.out)
-    return _run_sweep(args.case, args.out, speeds, not args.no_plots, args.workers, args.scheduler)
+    return _run_sweep(args.case, args.out, speeds, not args.no_plots, args.workers, args.scheduler,
+                      histories=args.histories)
 
 
 def _require_results(folder: str, option: str, histories: bool = True) -> None:
@@ -713,6 +718,11 @@ def build_parser() -> argparse.ArgumentParser:
                        "steps exceeds the limits (deliberate big runs)")
     workers = _number("count")
     speed = _number("speed")
+    # which histories histories.nc keeps (overrides [analysis] histories)
+    keep = argparse.ArgumentParser(add_help=False)
+    keep.add_argument("--histories", choices=("governing", "all", "none"),
+                      help="time histories kept in histories.nc: of the governing speeds and the figures' "
+                      "(the default, or [analysis] histories), of every speed, or none")
 
     p = argparse.ArgumentParser(prog="railbridge", description="Dynamic analysis of railway bridges under high-speed "
                                 "trains.", parents=[common])
@@ -722,14 +732,15 @@ def build_parser() -> argparse.ArgumentParser:
     def command(name, help, *parents):
         return sub.add_parser(name, help=help, description=help, parents=[common, *parents])
 
-    r = command("run", "one passage at one speed", force)
+    r = command("run", "one passage at one speed", force, keep)
     r.add_argument("case", help="case file (TOML)")
     r.add_argument("--speed-kmh", type=speed, required=True, help="train speed [km/h]")
     r.add_argument("--out", required=True, help="output folder")
     r.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     r.set_defaults(func=cmd_run)
 
-    s = command("sweep", "passages over a range of speeds, with envelopes; resumes a previous run into --out", force)
+    s = command("sweep", "passages over a range of speeds, with envelopes; resumes a previous run into --out", force,
+                keep)
     s.add_argument("case", help="case file (TOML)")
     s.add_argument("--out", required=True, help="output folder")
     s.add_argument("--speeds-kmh", help="override the case's speeds: START:STOP:STEP (inclusive) or one speed")

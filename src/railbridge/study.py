@@ -32,26 +32,28 @@ from .io.results import read_json, write_json, write_text_atomic
 from .io.study_file import Study, StudyCase
 from .io.sweep_files import SweepWriter
 from .solve import prepare
-from .sweep import evaluate, refine_peaks, result_rows
+from .sweep import evaluate, histories_of, refine_peaks, result_rows
 
 __all__ = ["run_case", "run_study", "StudyOutcome"]
 
 log = logging.getLogger(__name__)
 
 
-def run_case(sc: StudyCase, out: Path, tolerance: float | None) -> dict:
-    """Sweep one case into ``out`` (refined around its peaks); returns timing facts."""
+def run_case(sc: StudyCase, out: Path, tolerance: float | None, spectrum_kmh: float | None = None) -> dict:
+    """Sweep one case into ``out`` (refined around its peaks); returns timing facts.  The
+    histories kept (``[analysis] histories``) include those at the run speed nearest to
+    ``spectrum_kmh`` [km/h], the study's spectrum speed, for its figures and report."""
     t0 = time.perf_counter()
     case = sc.case
     prepared = prepare(case)
     # the case is the unit of durability (a case interrupted is redone), so its files are
     # written once at the end rather than after every speed
-    writer = SweepWriter(out, prepared, incremental=False)
+    writer = SweepWriter(out, prepared, incremental=False, targets=() if spectrum_kmh is None else (spectrum_kmh,))
     write_text_atomic(out / "case.json", json.dumps(sc.data, indent=2, default=str))
 
     def rows(speeds) -> dict:
         out = {}
-        for r in evaluate(speeds, prepared):
+        for r in evaluate(speeds, prepared, histories=writer.histories == "all"):
             out[r.speed_kmh] = result_rows(r)
             writer.add(r)
         return out
@@ -59,7 +61,7 @@ def run_case(sc: StudyCase, out: Path, tolerance: float | None) -> dict:
     rows_by_speed = rows(case.analysis.speeds_kmh)
     refined = 0 if tolerance is None else refine_peaks(rows_by_speed, tolerance, rows)
     compute = sum(r.compute_seconds for r in writer.runs)
-    writer.finish(compute, time.perf_counter() - t0)
+    writer.finish(compute, time.perf_counter() - t0, histories_of=lambda v: histories_of(prepared, v))
     return {"seconds": time.perf_counter() - t0, "compute_seconds": compute, "refined_speeds": refined}
 
 
@@ -125,7 +127,7 @@ skipped come first, with ``"skipped": True``).  A
     for _, entry in pending:
         shutil.rmtree(out / entry["dir"], ignore_errors=True)  # a half-written case is redone from scratch
     executor = executor or SerialExecutor()
-    args = [(sc, out / entry["dir"], study.tolerance_kmh) for sc, entry in pending]
+    args = [(sc, out / entry["dir"], study.tolerance_kmh, study.spectrum_speed_kmh) for sc, entry in pending]
     try:
         for i, res in executor.map_unordered(run_case, args):
             sc, entry = pending[i]

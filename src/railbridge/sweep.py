@@ -19,11 +19,11 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .model.case import Case
-from .post.envelopes import Envelope, envelope_of, run_maxima
+from .post.envelopes import Envelope, GoverningSpeeds, envelope_of, run_maxima
 from .solve import PassageMaxima, Prepared, RunResult, maxima, prepare, run_many
 
 __all__ = ["SweepResult", "sweep", "evaluate", "result_rows", "lockstep_batches", "pending_batches", "refine_peaks",
-           "peak_brackets", "estimated_seconds", "PEAK_FRACTION", "REFINED_COLUMNS"]
+           "peak_brackets", "estimated_seconds", "histories_of", "PEAK_FRACTION", "REFINED_COLUMNS"]
 
 log = logging.getLogger(__name__)
 
@@ -37,7 +37,8 @@ class SweepResult:
     prepared : Prepared
         The shared model (structure, integrator, outputs).
     runs : tuple of RunResult
-        In speed order; empty when histories were not kept (or the method has none).
+        In speed order: every speed's, or those ``keep_histories`` asked for; empty when
+        histories were not kept (or the method has none).
     envelope : Envelope
     compute_seconds : float
         Time-integration wall time summed over speeds [s].
@@ -60,7 +61,8 @@ def sweep(
     case: Case,
     speeds_kmh: Iterable[float] | None = None,
     *,
-    keep_histories: bool = True,
+    keep_histories: bool | str = True,
+    with_histories: bool | None = None,
     on_result: Callable[[RunResult], None] | None = None,
     prepared: Prepared | None = None,
     batch_size: int | None = None,
@@ -74,8 +76,17 @@ def sweep(
     case : Case
     speeds_kmh : iterable of float, optional
         Overrides ``case.analysis.speeds_kmh``.
-    keep_histories : bool
-        Keep every run's histories in the result (memory grows with speeds x steps).
+    keep_histories : bool or str
+        Which runs' histories the result keeps: True or ``"all"`` every run's (memory grows
+        with speeds x steps), ``"governing"`` those of the governing speeds
+        (:func:`~railbridge.post.envelopes.history_speeds`; speeds whose passages came
+        without histories are integrated again, to the same bits), False or ``"none"`` none.
+    with_histories : bool, optional
+        Integrate every passage with its histories (:func:`~railbridge.solve.run_many`);
+        False: a method whose maxima cost less than its histories
+        (:attr:`~railbridge.solvers.base.Solver.fast_maxima`) gives its maxima
+        (:class:`~railbridge.solve.PassageMaxima`, the same rows) instead.  Default: True
+        when every run is kept.
     on_result : callable, optional
         Called with each :class:`RunResult` (a :class:`~railbridge.solve.PassageMaxima` from a
         method without histories) as soon as it is finished (progress, durable writes).
@@ -95,19 +106,29 @@ def sweep(
         speeds only.
     """
     t_wall = time.perf_counter()
+    keep = ("all" if keep_histories else "none") if isinstance(keep_histories, bool) else keep_histories
+    if keep not in ("all", "governing", "none"):
+        raise ValueError(f"keep_histories must be True, False, 'all', 'governing' or 'none', got {keep_histories!r}")
+    full = keep == "all" if with_histories is None else bool(with_histories)
     if speeds_kmh is not None:
         case = case.with_speeds(speeds_kmh)
     # a given set-up must come from the same case; only the speeds may differ
     p = replace(prepared, case=case) if prepared is not None else prepare(case)
-    rows, runs, compute = [], [], 0.0
+    rows, held, compute = [], {}, 0.0
     speeds = case.analysis.speeds_kmh
+    governing = GoverningSpeeds() if keep == "governing" else None
 
     def take(r):
         nonlocal compute
         compute += r.compute_seconds
-        rows.extend(result_rows(r))
-        if keep_histories and isinstance(r, RunResult):
-            runs.append(r)
+        new = result_rows(r)
+        rows.extend(new)
+        if keep != "none" and isinstance(r, RunResult):
+            held[r.speed_kmh] = r
+        if governing is not None:  # hold a run's histories only while it may govern
+            governing.add(new)
+            for v in set(held) - governing.speeds:
+                del held[v]
         if on_result is not None:
             on_result(r)
 
@@ -115,17 +136,23 @@ def sweep(
     if executor is None or executor.workers == 1 or not batches:
         # batches of the method's lockstep width: results reach on_result batch by batch
         for batch in batches:
-            for r in evaluate(batch, p):
+            for r in evaluate(batch, p, histories=full):
                 take(r)
     else:
         # chunks of whole batches, each batch still integrated on its own on the worker
-        tasks = [(case, batches[a:b]) for a, b in _chunks(len(batches), 1, executor.workers)]
+        tasks = [(case, batches[a:b], full) for a, b in _chunks(len(batches), 1, executor.workers)]
         for _, result in executor.map_unordered(_run_chunk, tasks):
             if isinstance(result, BaseException):
                 raise result
             for r in result:
                 take(r)
-        runs.sort(key=lambda r: r.speed_kmh)
+    if governing is not None:
+        missing = sorted(governing.speeds - set(held))
+        if missing and p.method.histories:
+            for r in histories_of(p, missing):
+                compute += r.compute_seconds
+                held[r.speed_kmh] = r
+    runs = [held[v] for v in sorted(held)]
     env = envelope_of(rows)
     wall = time.perf_counter() - t_wall
     log.info("sweep of %d speeds (%d integrated): %.3f s integration, %.3f s wall", len(speeds),
@@ -168,12 +195,23 @@ def lockstep_batches(speeds_kmh: Sequence[float], width: int) -> list[tuple[floa
     return [speeds[k : k + width] for k in range(0, len(speeds), width)]
 
 
-def evaluate(speeds_kmh, prepared: Prepared) -> list[RunResult] | list[PassageMaxima]:
+def evaluate(speeds_kmh, prepared: Prepared, histories: bool = True) -> list[RunResult] | list[PassageMaxima]:
     """The passages at ``speeds_kmh`` [km/h] by ``prepared``'s method: their histories
-    (:func:`railbridge.solve.run_many`), or their maxima from a method without histories."""
-    if prepared.method.histories:
+    (:func:`railbridge.solve.run_many`), or their maxima from a method without histories --
+    and, with ``histories=False``, from a method whose maxima cost less than its histories
+    (:attr:`~railbridge.solvers.base.Solver.fast_maxima`: the same rows)."""
+    m = prepared.method
+    if m.histories and (histories or not m.fast_maxima):
         return run_many(prepared.case, speeds_kmh, prepared)
     return maxima(prepared.case, speeds_kmh, prepared)
+
+
+def histories_of(prepared: Prepared, speeds_kmh) -> list[RunResult]:
+    """The runs at ``speeds_kmh`` [km/h] with their histories, in the method's lockstep
+    batches (the same bits as in any other batch: ``pending_batches``); for the governing
+    speeds of a sweep whose passages came without them."""
+    return [r for batch in pending_batches(prepared, sorted(map(float, speeds_kmh)))
+            for r in run_many(prepared.case, batch, prepared)]
 
 
 def result_rows(result: RunResult | PassageMaxima) -> list[dict]:
@@ -202,11 +240,11 @@ def pending_batches(prepared: Prepared, speeds_kmh: Sequence[float], done: Colle
     return lockstep_batches([v for v in speeds_kmh if float(v) not in done], width)
 
 
-def _run_chunk(case: Case, batches) -> list[RunResult]:
+def _run_chunk(case: Case, batches, histories: bool = True) -> list[RunResult]:
     """One chunk of a sweep on a worker (its own set-up: the structure is rebuilt there);
     each lockstep batch is integrated by itself, as in a serial sweep."""
     p = prepare(case)
-    return [r for batch in batches for r in evaluate(batch, p)]
+    return [r for batch in batches for r in evaluate(batch, p, histories)]
 
 
 def estimated_seconds(prepared: Prepared, speeds_kmh) -> float:

@@ -63,7 +63,9 @@ def settings_digest(case) -> str:
     irregularity, analysis (integrator and its parameters, dt, free vibration, cut-off) and
     output points -- and the versions of railbridge and of the numerical libraries whose
     code computes the numbers (a new numba or numpy may change the last bits).  Left out:
-    the speeds (a resumed sweep may run other speeds; those in common are reused), the title,
+    the speeds (a resumed sweep may run other speeds; those in common are reused), which
+    histories are kept (``[analysis] histories``: every row is computed from the full
+    history whatever is kept), the title,
     the ``[design]`` table (read by ``railbridge check`` only), the ``[report]`` title
     block and the ``[fatigue]`` and ``[uncertainty]`` tables (read by ``railbridge fatigue``
     and ``railbridge uncertainty``), none of which changes a number of a sweep.
@@ -73,6 +75,7 @@ def settings_digest(case) -> str:
 
     data = canonical(case)
     data["analysis"].pop("speeds_kmh")
+    data["analysis"].pop("histories")  # what is written, not what is computed
     for key in ("title", "design", "report", "fatigue", "uncertainty"):
         data.pop(key, None)
     versions = {"railbridge": __version__, "numpy": np.__version__, "scipy": scipy.__version__,

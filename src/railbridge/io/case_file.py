@@ -15,7 +15,7 @@ from typing import Any
 
 from .. import library
 from ..errors import CaseError, NotImplementedFeatureError
-from ..model.analysis import Analysis, OutputPoint, speed_range
+from ..model.analysis import HISTORIES, Analysis, OutputPoint, speed_range
 from ..model.bridge import MAX_OVERHANG_RATIO, Bridge, RatioDamping, RayleighDamping
 from ..model.case import TRACK_MODELS, TRAIN_MODELS, Case, layer_extent
 from ..model.contact_law import CONTACT_LAWS, DEFAULT_WHEEL_RADIUS, HertzContact
@@ -573,6 +573,7 @@ def _parse_analysis(top: Table) -> Analysis:
     forces = a.raw("internal_forces", True)
     if not isinstance(forces, bool):
         raise a.error("internal_forces", f"expected true or false, got {forces!r}")
+    histories = a.string("histories", "governing", choices=HISTORIES)
     a.finish()
     # validate the parameters against the chosen scheme now, so the error names the file
     from ..integrate import make_integrator
@@ -581,7 +582,7 @@ def _parse_analysis(top: Table) -> Analysis:
         make_integrator(integrator, params)
     except CaseError as exc:
         raise CaseError(exc.detail, key=exc.key, source=a.source) from None
-    return Analysis(integrator, params, dt, speeds, free, cutoff, solver, modes, acc, forces)
+    return Analysis(integrator, params, dt, speeds, free, cutoff, solver, modes, acc, forces, histories)
 
 
 def _parse_modes(a: Table, solver: str) -> int | None:

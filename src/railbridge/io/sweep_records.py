@@ -1,18 +1,25 @@
 """The finished speeds of a sweep on disk, and reading them back to resume it.
 
-A finished speed is two files in ``DIR/runs/`` (``v0250.000`` for 250 km/h): its histories
-``.nc`` (:func:`~railbridge.io.results.write_histories` of that one run) and, written after
-it, its record ``.json``: the settings digest (:func:`~railbridge.io.case_digest.settings_digest`),
-the speed, its :func:`~railbridge.post.envelopes.run_maxima` rows, its vehicle extremes
-(:class:`~railbridge.interaction.response.VehicleSummary`, sprung-mass trains) and its
-integration time.  A finished sweep keeps every record in ``DIR/speeds.json`` and the
-histories in ``DIR/histories.nc`` instead.  A method without histories (the single-mode
-estimates) writes the record alone, marked ``"histories": false``.
+Every finished speed has a *record*: the settings digest
+(:func:`~railbridge.io.case_digest.settings_digest`), the speed, its
+:func:`~railbridge.post.envelopes.run_maxima` rows, its vehicle extremes
+(:class:`~railbridge.interaction.response.VehicleSummary`, trains of vehicles), the extremes
+of its section forces over the deck grid, its step count and integration time.  While a
+sweep runs, the records of the speeds finished since the last write go together into one
+file ``DIR/runs/records-NNNN.json`` (twice a second at most, and when the sweep is
+interrupted); the histories of those the writer holds -- every speed's with ``[analysis]
+histories = "all"``, those that may govern with ``"governing"`` -- go, first, into
+``DIR/runs/histories-NNNN.npz`` (float64, as computed).  A finished sweep keeps every record
+in ``DIR/speeds.json`` and the histories it keeps in ``DIR/histories.nc``.  Earlier versions
+wrote one ``runs/v0250.000.json`` (and ``.nc``) per speed; they are read too.
 
-Reading back is exact: netCDF and JSON (``repr`` of a float) both round-trip float64 bit for
-bit, so a run rebuilt from them gives the very rows and histories it was written from --
-which :func:`earlier_runs` checks (rows recomputed from the rebuilt run must equal the
-recorded ones) before it offers a speed for reuse.
+A speed is finished once its record exists: the record alone is enough to reuse it (its rows
+are exact -- JSON ``repr`` of a float round-trips float64 bit for bit), so a resumed sweep
+integrates only the speeds without one.  Histories are extra: where a file holds a speed's
+histories they are read back (netCDF and npz round-trip float64 exactly) and offered only if
+the maxima recomputed from them equal the recorded ones; a speed whose histories the outputs
+need but no file holds is integrated again by the writer's caller, to the same bits
+(:class:`~railbridge.io.sweep_files.SweepWriter`).
 """
 
 from __future__ import annotations
@@ -20,6 +27,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import logging
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -28,18 +36,21 @@ import numpy as np
 from ..interaction.response import KinkEvent, Separation, VehicleSummary
 from ..post.envelopes import run_maxima
 from ..solve import PassageMaxima, RunResult
-from .results import read_histories, read_json
+from .results import atomic_path, read_histories, read_json, write_json
 
-__all__ = ["run_stem", "speed_record", "EarlierRun", "earlier_runs", "RECORDS_FILE"]
+__all__ = ["run_stem", "speed_record", "EarlierRun", "earlier_runs", "RECORDS_FILE", "write_batch", "batch_number",
+           "records_in"]
 
 log = logging.getLogger(__name__)
 
 #: The records of all speeds of a finished sweep (its histories are in ``histories.nc``).
 RECORDS_FILE = "speeds.json"
+#: A batch of records, and of histories, in ``runs/`` while a sweep runs.
+_BATCH = re.compile(r"^(records|histories)-(\d{4,})\.(json|npz)$")
 
 
 def run_stem(speed_kmh: float) -> str:
-    """File name, without suffix, of one speed's files in ``runs/``."""
+    """File name, without suffix, of one speed's files in ``runs/`` (earlier versions)."""
     return f"v{speed_kmh:08.3f}"
 
 
@@ -70,6 +81,7 @@ def speed_record(run: RunResult | PassageMaxima, digest: str) -> dict:
         "settings_digest": digest,
         "speed_kmh": float(run.speed_kmh),
         "compute_seconds": float(run.compute_seconds),
+        "n_steps": int(run.n_steps),
         "rows": list(run.rows) if isinstance(run, PassageMaxima) else run_maxima(run),
         "vehicles": v,
         "sections": sections,
@@ -79,12 +91,12 @@ def speed_record(run: RunResult | PassageMaxima, digest: str) -> dict:
     return record
 
 
-def _maxima_from(record: dict) -> PassageMaxima:
-    """A record without histories as the :class:`~railbridge.solve.PassageMaxima` it was
-    written from (vehicle extremes and section forces are not kept by the methods without
-    histories)."""
+def record_maxima(record: dict) -> PassageMaxima:
+    """A record as the :class:`~railbridge.solve.PassageMaxima` of its passage: its rows, step
+    count, integration time and vehicle extremes (the section extremes stay in the record)."""
     return PassageMaxima(float(record["speed_kmh"]), tuple(record["rows"]),
-                         compute_seconds=float(record["compute_seconds"]))
+                         compute_seconds=float(record["compute_seconds"]), n_steps=int(record.get("n_steps", 0)),
+                         vehicles=None if record.get("vehicles") is None else _vehicle_summary(record["vehicles"]))
 
 
 def _plain(x):
@@ -111,10 +123,84 @@ def _vehicle_summary(d: dict) -> VehicleSummary:
     )
 
 
+# --- batches of records and histories in runs/ ---------------------------------------------------------------------
+
+
+def batch_number(runs_dir: Path) -> int:
+    """The number of the last batch file in ``runs_dir`` (0 when there is none)."""
+    nums = [int(m.group(2)) for p in runs_dir.glob("*-*.*") if (m := _BATCH.match(p.name))] if runs_dir.is_dir() else []
+    return max(nums, default=0)
+
+
+#: The arrays of a run kept in a histories batch (the section forces when it has them).
+_ARRAYS = ("displacement", "acceleration", "acceleration_raw")
+
+
+def write_batch(runs_dir: Path, number: int, digest: str, records: list[dict], runs: list[RunResult] = ()) -> None:
+    """Write ``records`` as ``records-NNNN.json``; before it, ``runs`` (their histories) as
+    ``histories-NNNN.npz``: every run's arrays stacked along time, with the row where each
+    starts, so that reading them back gives each run's arrays bit for bit."""
+    runs_dir.mkdir(parents=True, exist_ok=True)
+    stem = f"{number:04d}"
+    if runs:
+        sizes = np.array([r.t.size for r in runs], dtype=np.int64)
+        data = {k: np.concatenate([getattr(r, k) for r in runs]) for k in _ARRAYS}
+        if all(r.forces is not None for r in runs):
+            data["moment"] = np.concatenate([r.forces.moment for r in runs])
+            data["shear"] = np.concatenate([r.forces.shear for r in runs])
+        data.update(speed_kmh=np.array([r.speed_kmh for r in runs]), sizes=sizes,
+                    t_last_axle_off=np.array([r.t_last_axle_off for r in runs]))
+        with atomic_path(runs_dir / f"histories-{stem}.npz") as tmp, open(tmp, "wb") as fh:
+            np.savez(fh, **data)
+    write_json(runs_dir / f"records-{stem}.json", {"settings_digest": digest, "records": records})
+
+
+def records_in(runs_dir: Path) -> list[tuple[Path, dict]]:
+    """The records of the batch files in ``runs_dir``, in file order (a later record of a
+    speed replaces an earlier one); unreadable files are left out (logged)."""
+    out = []
+    for p in sorted(runs_dir.glob("records-*.json"), key=lambda p: int(_BATCH.match(p.name).group(2))
+                    if _BATCH.match(p.name) else -1):
+        try:
+            out += [(p, r) for r in read_json(p)["records"]]
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            log.warning("%s: unreadable (%s); its speeds are run again", p, exc)
+    return out
+
+
+def _npz_runs(path: Path, records: dict[float, dict], prepared) -> dict[float, RunResult]:
+    """The runs of a histories batch (``records``: speed -> its record), rebuilt as in
+    :func:`_run_from`."""
+    case, dt = prepared.case, prepared.case.analysis.dt
+    out = {}
+    with np.load(path) as z:
+        starts = np.concatenate([[0], np.cumsum(z["sizes"])])
+        arrays = {k: z[k] for k in z.files}
+    for i, v in enumerate(arrays["speed_kmh"].tolist()):
+        rec = records.get(float(v))
+        if rec is None:
+            continue
+        a, b = int(starts[i]), int(starts[i + 1])
+        out[float(v)] = RunResult(
+            speed_kmh=float(v), dt=dt, t=np.arange(b - a, dtype=np.float64) * dt,
+            points=tuple(o.name for o in case.outputs), x=np.array([o.x for o in case.outputs]),
+            displacement=arrays["displacement"][a:b], acceleration=arrays["acceleration"][a:b],
+            acceleration_raw=arrays["acceleration_raw"][a:b], cutoff_hz=float(prepared.structure.cutoff_hz),
+            t_last_axle_off=float(arrays["t_last_axle_off"][i]), compute_seconds=float(rec["compute_seconds"]),
+            vehicles=None if rec["vehicles"] is None else _vehicle_summary(rec["vehicles"]),
+            forces=_forces(arrays["moment"][a:b], arrays["shear"][a:b], rec.get("sections"))
+            if "moment" in arrays else None,
+        )
+    return out
+
+
 def _run_from(ds, i: int, record: dict, dt: float) -> RunResult:
     """Member ``i`` of a histories dataset as the run it was written from (its padding cut
     off; vehicles as their summary)."""
     n = int(ds["n_steps"].values[i]) + 1
+    forces = None
+    if record.get("sections") is not None and "moment" in ds:
+        forces = _forces(np.array(ds["moment"].values[i, :n]), np.array(ds["shear"].values[i, :n]), record["sections"])
     return RunResult(
         speed_kmh=float(ds["speed_kmh"].values[i]),
         dt=dt,
@@ -128,19 +214,19 @@ def _run_from(ds, i: int, record: dict, dt: float) -> RunResult:
         t_last_axle_off=float(ds["t_last_axle_off"].values[i]),
         compute_seconds=float(record["compute_seconds"]),
         vehicles=None if record["vehicles"] is None else _vehicle_summary(record["vehicles"]),
-        forces=_forces_from(ds, i, n, record.get("sections")),
+        forces=forces,
     )
 
 
-def _forces_from(ds, i: int, n: int, sections: dict | None):
+def _forces(moment, shear, sections: dict | None):
     """The run's :class:`~railbridge.fe.section_forces.InternalForces`: histories from the
     file, the grid's extremes and the static passage from the record."""
-    if sections is None or "moment" not in ds:
+    if sections is None:
         return None
     from ..fe.section_forces import InternalForces
 
     return InternalForces(
-        moment=np.array(ds["moment"].values[i, :n]), shear=np.array(ds["shear"].values[i, :n]),
+        moment=moment, shear=shear,
         grid_x=np.asarray(sections["x"], dtype=float), grid_side=np.asarray(sections["side"], dtype=np.int64),
         grid_max=np.asarray(sections["max"], dtype=float), grid_min=np.asarray(sections["min"], dtype=float),
         static_max=np.asarray(sections["static_max"], dtype=float),
@@ -157,11 +243,10 @@ class EarlierRun:
     record : dict
         Its record (:func:`speed_record`).
     run : RunResult or PassageMaxima
-        Rebuilt from the histories file (vehicles as their summary), or from the record of
-        a method without histories.
+        Rebuilt with its histories where a file holds them (vehicles as their summary), else
+        from the record alone (:func:`record_maxima`).
     source : Path
-        The file its histories were read from (``runs/*.nc`` or ``histories.nc``; the
-        record's own file without histories).
+        The file it was read from (the histories' file when it has them).
     full_vehicle_histories : bool
         The source holds the per-axle vehicle histories of this speed (a one-speed file
         written from the full run).
@@ -173,26 +258,27 @@ class EarlierRun:
     full_vehicle_histories: bool
 
 
-def earlier_runs(out: Path, digest: str, speeds_kmh) -> tuple[dict[float, EarlierRun], int]:
+def earlier_runs(out: Path, digest: str, speeds_kmh, prepared=None) -> tuple[dict[float, EarlierRun], int]:
     """The speeds of ``speeds_kmh`` [km/h] an earlier sweep in ``out`` finished with settings
     ``digest``, and how many recorded speeds were computed with other settings.
 
     Unreadable or inconsistent files count as not finished (logged); records of speeds not
     asked for are left out.  ``runs/`` (a sweep that did not finish) takes precedence over
-    ``speeds.json`` + ``histories.nc`` (one that did).
+    ``speeds.json`` + ``histories.nc`` (one that did).  ``prepared`` (the sweep's set-up:
+    its outputs, time step and cut-off) is needed to read the histories batches of ``runs/``.
     """
     wanted = set(map(float, speeds_kmh))
     found: dict[float, EarlierRun] = {}
-    other = 0
+    others: set = set()  # speeds recorded with other settings
+
+    def mine(record) -> bool:
+        if record.get("settings_digest") != digest:
+            others.add(record.get("speed_kmh"))
+            return False
+        return float(record["speed_kmh"]) in wanted
 
     def offer(record, ds, i, source):
-        nonlocal other
-        if record.get("settings_digest") != digest:
-            other += 1
-            return
         speed = float(record["speed_kmh"])
-        if speed not in wanted or speed in found:
-            return
         try:
             dt = float(ds.attrs["dt"])
             run = _run_from(ds, i, record, dt)
@@ -205,52 +291,70 @@ def earlier_runs(out: Path, digest: str, speeds_kmh) -> tuple[dict[float, Earlie
             return
         found[speed] = EarlierRun(record, run, source, "contact_force" in ds and ds.sizes["speed_kmh"] == 1)
 
-    def offer_maxima(record, source):
-        nonlocal other
-        if record.get("settings_digest") != digest:
-            other += 1
-            return
+    def offer_record(record, source, run=None):
         speed = float(record["speed_kmh"])
-        if speed in wanted and speed not in found:
-            try:
-                found[speed] = EarlierRun(record, _maxima_from(record), source, False)
-            except (KeyError, ValueError, TypeError) as exc:
-                log.warning("%s: unreadable record at %g km/h (%s); it is run again", source, speed, exc)
+        try:
+            if run is not None:
+                if json.dumps(run_maxima(run)) != json.dumps(record["rows"]):
+                    log.warning("%s does not reproduce the recorded maxima at %g km/h; its record is used", source,
+                                speed)
+                    run = None
+            found[speed] = EarlierRun(record, run if run is not None else record_maxima(record), source, False)
+        except (KeyError, ValueError, TypeError) as exc:
+            log.warning("%s: unreadable record at %g km/h (%s); it is run again", source, speed, exc)
 
-    for rec_path in sorted((out / "runs").glob("v*.json")):
-        nc = rec_path.with_suffix(".nc")
+    runs_dir = out / "runs"
+    # this version's batches: the latest record of a speed counts
+    latest: dict[float, tuple[Path, dict]] = {}
+    for path, record in records_in(runs_dir) if runs_dir.is_dir() else []:
+        if mine(record):
+            latest[float(record["speed_kmh"])] = (path, record)
+    by_file: dict[Path, dict[float, dict]] = {}
+    for v, (path, record) in latest.items():
+        by_file.setdefault(path, {})[v] = record
+    for path, records in by_file.items():
+        runs = {}
+        npz = path.with_name(path.name.replace("records-", "histories-").replace(".json", ".npz"))
+        if npz.exists() and prepared is not None:
+            try:
+                runs = _npz_runs(npz, records, prepared)
+            except (OSError, ValueError, KeyError, IndexError) as exc:
+                log.warning("%s: unreadable (%s); the histories of its speeds are computed again", npz, exc)
+        for v, record in records.items():
+            offer_record(record, npz if v in runs else path, runs.get(v))
+    # earlier versions: one record (and one histories file) per speed
+    for rec_path in sorted(runs_dir.glob("v*.json")) if runs_dir.is_dir() else []:
         try:
             record = read_json(rec_path)
-            if record.get("histories", True) is False:
-                offer_maxima(record, rec_path)
+            if not mine(record) or float(record["speed_kmh"]) in found:
                 continue
-            ds = read_histories(nc)
+            if record.get("histories", True) is False:
+                offer_record(record, rec_path)
+                continue
+            ds = read_histories(rec_path.with_suffix(".nc"))
         except (OSError, ValueError, KeyError) as exc:
             log.warning("%s: unreadable (%s); that speed is run again", rec_path, exc)
             continue
-        offer(record, ds, 0, nc)
+        offer(record, ds, 0, rec_path.with_suffix(".nc"))
     if (out / RECORDS_FILE).exists():
         try:
-            manifest = read_json(out / RECORDS_FILE)
-            records = manifest["speeds"]
+            records = read_json(out / RECORDS_FILE)["speeds"]
         except (OSError, ValueError, KeyError, TypeError) as exc:
             log.warning("%s: unreadable (%s)", out / RECORDS_FILE, exc)
             records = []
-        for r in records:
-            if r.get("histories", True) is False:
-                offer_maxima(r, out / RECORDS_FILE)
-        records = [r for r in records if r.get("histories", True) is not False]
-        pending = [r for r in records if r.get("settings_digest") != digest or float(r["speed_kmh"]) not in found]
+        pending = [r for r in records if mine(r) and float(r["speed_kmh"]) not in found]
         ds = None
-        if any(r.get("settings_digest") == digest and float(r["speed_kmh"]) in wanted for r in pending):
+        if any(r.get("histories", True) is not False for r in pending) and (out / "histories.nc").exists():
             try:
                 ds = read_histories(out / "histories.nc")
             except (OSError, ValueError, KeyError) as exc:
-                log.warning("%s: unreadable (%s); its speeds are run again", out / "histories.nc", exc)
+                log.warning("%s: unreadable (%s); the histories of its speeds are computed again",
+                            out / "histories.nc", exc)
         index = {} if ds is None else {float(v): i for i, v in enumerate(ds["speed_kmh"].values)}
         for r in pending:
-            if r.get("settings_digest") != digest:
-                other += 1
-            elif float(r["speed_kmh"]) in index:
-                offer(r, ds, index[float(r["speed_kmh"])], out / "histories.nc")
-    return found, other
+            v = float(r["speed_kmh"])
+            if v in index and r.get("histories", True) is not False:
+                offer(r, ds, index[v], out / "histories.nc")
+            if v not in found:  # no histories kept (or not reproducible): the record
+                offer_record(r, out / RECORDS_FILE)
+    return found, len(others)

@@ -8,7 +8,12 @@ from typing import Literal
 
 import numpy as np
 
-__all__ = ["OutputPoint", "Analysis", "speed_range"]
+__all__ = ["OutputPoint", "Analysis", "speed_range", "HISTORIES"]
+
+#: What a sweep keeps of its passages' time histories (``[analysis] histories``):
+#: ``"governing"`` the speeds of the governing values and those the figures show
+#: (:func:`railbridge.post.envelopes.history_speeds`), ``"all"`` every speed, ``"none"`` none.
+HISTORIES = ("governing", "all", "none")
 
 
 def speed_range(start: float, stop: float, step: float) -> tuple[float, ...]:
@@ -85,6 +90,12 @@ class Analysis:
     internal_forces : bool
         Compute the deck's bending moments and shears (:mod:`railbridge.fe.section_forces`); False saves their cost (on the bundled 17-element
         viaduct about half the run time of the time integration).
+    histories : str
+        What a sweep keeps of the time histories in ``histories.nc`` (:data:`HISTORIES`):
+        ``"governing"`` (default) those of the speeds of the governing values and of the
+        figures, ``"all"`` every speed's, ``"none"`` none.  Every envelope row is computed
+        from the full history of its passage whatever is kept: this changes no number, only
+        what is written (the settings digest leaves it out, so a sweep resumes across it).
     """
 
     integrator: str = "newmark"
@@ -97,6 +108,7 @@ class Analysis:
     modes: int | None = None
     train_acceleration: float = 0.0
     internal_forces: bool = True
+    histories: str = "governing"
 
     @property
     def resolved_solver(self) -> str:
@@ -118,5 +130,7 @@ class Analysis:
             raise ValueError(f"cutoff_frequency must be > 0 Hz, got {self.cutoff_frequency}")
         if not (math.isfinite(self.train_acceleration) and abs(self.train_acceleration) <= MAX_TRAIN_ACCELERATION):
             raise ValueError(f"train_acceleration must be within +-{MAX_TRAIN_ACCELERATION:g} m/s^2, got {self.train_acceleration}")
+        if self.histories not in HISTORIES:
+            raise ValueError(f"histories must be one of {', '.join(map(repr, HISTORIES))}, got {self.histories!r}")
         if self.modes is not None and (isinstance(self.modes, bool) or not isinstance(self.modes, int) or self.modes < 1):
             raise ValueError(f"modes must be an integer >= 1 or None (automatic), got {self.modes!r}")

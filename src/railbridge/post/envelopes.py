@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["ENVELOPE_COLUMNS", "VEHICLE_COLUMNS", "FORCE_COLUMNS", "Envelope", "run_maxima", "envelope_of",
-           "dynamic_factor", "envelope_row", "force_maxima"]
+           "dynamic_factor", "envelope_row", "force_maxima", "GOVERNING_COLUMNS", "GoverningSpeeds", "history_speeds"]
 
 #: Column order of ``envelope.csv``; units are in the names.
 ENVELOPE_COLUMNS = (
@@ -186,3 +186,61 @@ def envelope_of(rows: Iterable[dict]) -> Envelope:
         cols[k] = np.array(vals, dtype=object if k == "point" else float)
     cols["point"] = cols["point"].astype(str)
     return Envelope(cols)
+
+
+#: The envelope columns whose governing speed keeps its histories (``[analysis] histories =
+#: "governing"``): the largest of each ``max_`` column and the smallest of each ``min_`` one
+#: per output point (``summary.json``'s governing values, the history and spectrum figures,
+#: the vehicle extremes), where the run has the column.
+GOVERNING_COLUMNS = (
+    "max_displacement_m", "max_acceleration_ms2", "max_moment_Nm", "min_moment_Nm",
+    "max_shear_N", "min_contact_force_n", "max_unloading_ratio", "max_sprung_acceleration_ms2",
+    "max_body_acceleration_ms2",
+)
+
+
+class GoverningSpeeds:
+    """The speeds whose histories a sweep keeps by default, found as the rows arrive.
+
+    Per output point and :data:`GOVERNING_COLUMNS` column, the speed of its largest value
+    (of its smallest for a ``min_`` column); the lowest speed (the figures' second spectrum);
+    and per speed in ``targets`` [km/h] the nearest speed run (a study's spectrum speed).
+    Ties go to the lower speed, as ``argmax`` over rows sorted by speed chooses
+    (:meth:`Envelope.peak`, the figures), so the set does not depend on the order in which
+    the rows arrive.  NaN values (of methods that do not compute a column) never govern.
+    """
+
+    def __init__(self, targets=()):
+        self.targets = tuple(float(t) for t in targets)
+        self._best: dict = {}  # key -> (score, speed): larger score wins, then the lower speed
+
+    def _offer(self, key, score: float, speed: float) -> None:
+        if score != score:  # NaN
+            return
+        old = self._best.get(key)
+        if old is None or score > old[0] or (score == old[0] and speed < old[1]):
+            self._best[key] = (score, speed)
+
+    def add(self, rows) -> None:
+        """Take the envelope rows of one passage (:func:`run_maxima`)."""
+        for r in rows:
+            v = float(r["speed_kmh"])
+            for c in GOVERNING_COLUMNS:
+                if c in r and r[c] is not None:
+                    self._offer((r["point"], c), -float(r[c]) if c.startswith("min_") else float(r[c]), v)
+            self._offer(("", "lowest"), -v, v)
+            for t in self.targets:
+                self._offer(("", "nearest", t), -abs(v - t), v)
+
+    @property
+    def speeds(self) -> frozenset:
+        """The governing speeds [km/h] of the rows taken so far."""
+        return frozenset(v for _, v in self._best.values())
+
+
+def history_speeds(rows: Iterable[dict], targets=()) -> list[float]:
+    """The speeds [km/h] of ``rows`` (every speed's envelope rows) whose histories
+    ``histories = "governing"`` keeps (:class:`GoverningSpeeds`), sorted."""
+    g = GoverningSpeeds(targets)
+    g.add(rows)
+    return sorted(g.speeds)

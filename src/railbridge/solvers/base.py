@@ -37,6 +37,10 @@ The contract (in the manner of ``scipy.integrate.OdeSolver``):
 10. ``describe(prepared) -> str`` -- one line naming the method as it ran (terminal, check.json).
 11. ``summary(prepared) -> dict`` -- what ``summary.json`` says of the method beyond the
     ``analysis`` block (nothing for the time integration and the modal recursion).
+12. ``fast_maxima`` -- True when :meth:`maxima` costs less than :meth:`run_many` because it
+    never forms the histories (the modal kernels); False when it is :meth:`run_many`
+    reduced (the default :meth:`maxima`), so that a sweep that keeps few histories takes
+    :meth:`run_many` and holds the histories it keeps rather than integrate them again.
 
 Every method returns the same :class:`RunResult` (or :class:`PassageMaxima`), so post/, io/,
 plot/ and report/ never ask which method ran.
@@ -246,6 +250,7 @@ class Solver:
     reads: ClassVar[tuple[str, ...]] = ()
     histories: ClassVar[bool] = True
     estimate: ClassVar[str | None] = None
+    fast_maxima: ClassVar[bool] = False
 
     def scope(self, case: Case) -> Refusal | None:
         """Why this method cannot run ``case``, or None (item 4 of the contract)."""

@@ -62,6 +62,7 @@ class ModalSolver(Solver):
 
     name = "modal"
     reads = ("analysis.modes",)
+    fast_maxima = True
 
     def scope(self, case: Case) -> Refusal | None:
         if case.analysis.train_acceleration != 0.0:
