@@ -126,8 +126,7 @@ def _run_sweep(case_path: str, out: str, speeds, plots: bool, workers=None, sche
     finally:
         executor.close()
     bar.close()
-    governing = writer.finish(result.compute_seconds, time.perf_counter() - t0,
-                              histories_of=lambda v: histories_of(prepared, v))
+    governing = writer.finish(result.compute_seconds, histories_of=lambda v: histories_of(prepared, v), started=t0)
     vehicles = governing.pop("vehicles_governing", None)
     for p, g in governing.items():
         print(

@@ -1,4 +1,4 @@
-"""Results out (and back in): envelope CSV, histories netCDF, summary JSON.
+"""Results out (and back in): envelope CSV, histories netCDF (:mod:`.histories_file`), summary JSON.
 
 Every file is written atomically: to a temporary file in the same folder, then renamed
 over the target, so a reader never sees a half-written file and an interrupted sweep leaves
@@ -15,15 +15,12 @@ import os
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from ..post.envelopes import Envelope, envelope_of
-from ..post.spectral import amplitude_spectrum
-
-if TYPE_CHECKING:  # xarray (and pandas) load in the functions that build or read datasets
-    import xarray as xr
+from .histories_file import histories_dataset, read_histories, write_histories
 
 __all__ = [
     "atomic_path",
@@ -119,131 +116,11 @@ def read_envelope_csv(path: str | Path) -> Envelope:
     return envelope_of(rows)
 
 
-def histories_dataset(runs: Sequence, attrs: dict | None = None) -> xr.Dataset:
-    """Histories of several runs in one dataset.
+def write_json(target: str | Path, obj: Any, indent: int | None = 2) -> Path:
+    """``obj`` as JSON; ``indent=None``: on one line, for the large machine-read files
+    (``speeds.json``, the sweep's batches): Python's compiled encoder then writes it, 20 times
+    faster than the indenting one."""
 
-    Histories over ``(speed_kmh, time, point)``; runs shorter than the longest are padded with
-    NaN after their last step (``n_steps`` tells where each ends).  Amplitude spectra of the
-    filtered and raw accelerations over ``(speed_kmh, frequency, point)``.  All runs share
-    ``dt``.
-    """
-    import xarray as xr
-
-    if not runs:
-        raise ValueError("no runs to write")
-    dt = runs[0].dt
-    n = max(r.t.size for r in runs)
-    points = list(runs[0].points)
-    shape = (len(runs), n, len(points))
-    data = {k: np.full(shape, np.nan) for k in ("displacement", "acceleration", "acceleration_raw")}
-    for i, r in enumerate(runs):
-        for k in data:
-            data[k][i, : r.t.size] = getattr(r, k)
-    units = {"displacement": "m", "acceleration": "m/s^2", "acceleration_raw": "m/s^2"}
-    long = {
-        "displacement": "deck deflection, positive downward",
-        "acceleration": f"deck acceleration low-pass filtered to the cut-off ({runs[0].cutoff_hz:.3g} Hz)",
-        "acceleration_raw": "deck acceleration, unfiltered",
-    }
-    ds = xr.Dataset(
-        {
-            k: (("speed_kmh", "time", "point"), v, {"units": units[k], "long_name": long[k]})
-            for k, v in data.items()
-        },
-        coords={
-            "speed_kmh": ("speed_kmh", [r.speed_kmh for r in runs], {"units": "km/h"}),
-            "time": ("time", np.arange(n) * dt, {"units": "s"}),
-            "point": ("point", points),
-            "x": ("point", runs[0].x, {"units": "m", "long_name": "output position from the left end"}),
-        },
-    )
-    # amplitude spectra of the accelerations, on one frequency grid (records zero-padded to
-    # the longest one; each normalised by its own length)
-    for k in ("acceleration", "acceleration_raw"):
-        spec = np.stack([amplitude_spectrum(getattr(r, k), dt, n_fft=n)[1] for r in runs])
-        ds[f"spectrum_{k}"] = (
-            ("speed_kmh", "frequency", "point"), spec,
-            {"units": "m/s^2", "long_name": f"amplitude spectrum of {k.replace('_', ' ')}"},
-        )
-    ds = ds.assign_coords(frequency=("frequency", np.fft.rfftfreq(n, dt), {"units": "Hz"}))
-    if all(getattr(r, "forces", None) is not None for r in runs):
-        for k, unit, what in (("moment", "N m", "bending moment of the deck, sagging positive"),
-                              ("shear", "N", "shear force of the deck, the vertical force on a section")):
-            h = np.full(shape, np.nan)
-            for i, r in enumerate(runs):
-                h[i, : r.t.size] = getattr(r.forces, k)
-            ds[k] = (("speed_kmh", "time", "point"), h, {"units": unit, "long_name": what})
-    if runs[0].vehicles is not None:
-        _add_vehicles(ds, runs, n)
-    ds["n_steps"] = ("speed_kmh", np.array([r.n_steps for r in runs], dtype=np.int64))
-    ds["t_last_axle_off"] = ("speed_kmh", [r.t_last_axle_off for r in runs], {"units": "s"})
-    ds.attrs.update({"dt": dt, "cutoff_hz": runs[0].cutoff_hz, **(attrs or {})})
-    return ds
-
-
-def _add_vehicles(ds: xr.Dataset, runs: Sequence, n: int) -> None:
-    """Per-axle extremes of every run; the full per-axle histories too for a single run that
-    has them (a sweep keeps only the extremes: speeds x steps x axles would be tens of MB)."""
-    summ = [r.vehicles.summarize() for r in runs]
-    dims = ("speed_kmh", "axle")
-    ds["contact_force_min"] = (dims, np.stack([v.contact_force_min for v in summ]),
-                               {"units": "N", "long_name": "smallest wheel-rail force on the line, "
-                                "landing zones after kinks left out"})
-    ds["contact_force_max"] = (dims, np.stack([v.contact_force_max for v in summ]),
-                               {"units": "N", "long_name": "largest wheel-rail force on the line, "
-                                "landing zones after kinks left out"})
-    if summ[0].body_acceleration_max is None:
-        ds["sprung_acceleration_max"] = (dims, np.stack([v.sprung_acceleration_max for v in summ]),
-                                         {"units": "m/s^2", "long_name": "largest |sprung-mass acceleration|"})
-    else:
-        ds["body_acceleration_max"] = (("speed_kmh", "car", "car_point"), np.stack([v.body_acceleration_max for v in summ]),
-                                       {"units": "m/s^2", "long_name": "largest |car-body acceleration| b_v "
-                                        "at the front bogie, centre and rear bogie of each car"})
-    ds["static_axle_load"] = ("axle", summ[0].static_load, {"units": "N", "long_name": "(M_w + M_v) g"})
-    ds["separations"] = ("speed_kmh", np.array([len(v.separations) for v in summ], dtype=np.int64),
-                         {"long_name": "losses of contact away from kinks"})
-    ds["kink_flights"] = ("speed_kmh", np.array([v.kink_flights for v in summ], dtype=np.int64),
-                          {"long_name": "wheel flights at kinks of the running surface (deck ends without track)"})
-    ds["kink_flight_time_max"] = ("speed_kmh", np.array([v.max_kink_flight_time for v in summ]),
-                                  {"units": "s", "long_name": "longest wheel flight at a kink"})
-    ds["kink_landing_impulse_max"] = ("speed_kmh", np.array([v.max_kink_landing_impulse for v in summ]),
-                                      {"units": "N s", "long_name": "largest landing impulse at a kink"})
-    ds.attrs["vehicle_data"] = summ[0].estimate or "as given"
-    v = runs[0].vehicles
-    if len(runs) == 1 and hasattr(v, "contact_force"):
-        hist = ("speed_kmh", "time", "axle")
-        ds["contact_force"] = (hist, v.contact_force[None],
-                               {"units": "N", "long_name": "wheel-rail contact force, positive in compression"})
-        if v.sprung_acceleration is not None:
-            ds["sprung_acceleration"] = (hist, v.sprung_acceleration[None],
-                                         {"units": "m/s^2", "long_name": "sprung-mass acceleration, positive downward"})
-        else:
-            ds["body_acceleration"] = (("speed_kmh", "time", "body_point"), v.body_acceleration[None],
-                                       {"units": "m/s^2", "long_name": "car-body acceleration at the front bogie, "
-                                        "centre and rear bogie of each body, positive downward"})
-        ds["axle_state"] = (hist, v.state[None].astype(np.int8),
-                            {"long_name": "0 before the line, 1 contact, 2 flying, 3 past the line"})
-
-
-def write_histories(target: str | Path, runs: Sequence, attrs: dict | None = None) -> Path:
-    """Write :func:`histories_dataset` as netCDF (scipy backend, no extra library)."""
-    ds = histories_dataset(runs, attrs)
-    clean = {k: (json.dumps(v) if isinstance(v, (dict, list, tuple, bool)) or v is None else v) for k, v in ds.attrs.items()}
-    ds.attrs = clean
-    with atomic_path(target) as tmp:
-        ds.to_netcdf(tmp, engine="scipy")
-    return Path(target)
-
-
-def read_histories(path: str | Path) -> xr.Dataset:
-    """Load a histories file fully into memory (and close it)."""
-    import xarray as xr
-
-    with xr.open_dataset(path, engine="scipy") as ds:
-        return ds.load()
-
-
-def write_json(target: str | Path, obj: Any) -> Path:
     def default(o):
         if isinstance(o, np.generic):
             return o.item()
@@ -251,7 +128,7 @@ def write_json(target: str | Path, obj: Any) -> Path:
             return o.tolist()
         raise TypeError(f"not JSON serialisable: {type(o).__name__}")
 
-    return write_text_atomic(target, json.dumps(obj, indent=2, default=default) + "\n")
+    return write_text_atomic(target, json.dumps(obj, indent=indent, default=default) + "\n")
 
 
 def read_json(path: str | Path) -> Any:

@@ -250,13 +250,17 @@ class SweepWriter:
             return []
         return sorted(self._kept() - self._held)
 
-    def finish(self, compute_seconds: float, wall_seconds: float,
-               histories_of: Callable[[list[float]], list[RunResult]] | None = None) -> dict:
+    def finish(self, compute_seconds: float, wall_seconds: float | None = None,
+               histories_of: Callable[[list[float]], list[RunResult]] | None = None, *,
+               started: float | None = None) -> dict:
         """Write the kept histories, the records and the final summary; returns the
         governing values per output point (and ``"vehicles_governing"`` for sprung-mass
         trains).  ``compute_seconds`` is the integration time of this session's speeds;
         ``histories_of(speeds)`` computes the runs of speeds whose histories are kept but
-        not held (:meth:`histories_wanted`; without it, those are left out of ``histories.nc``)."""
+        not held (:meth:`histories_wanted`; without it, those are left out of ``histories.nc``).
+        ``started``: the ``time.perf_counter()`` at which the sweep started; the wall time is
+        then taken when every result file but ``summary.json`` is written (instead of
+        ``wall_seconds``)."""
         want = self.histories_wanted()
         again = 0
         if want and histories_of is not None:
@@ -292,8 +296,10 @@ class SweepWriter:
         else:
             (self.out / "histories.nc").unlink(missing_ok=True)
         # the records stay: a later sweep with the same settings reuses these speeds
-        write_json(self.out / RECORDS_FILE, {"settings_digest": self.digest, "speeds": records})
+        write_json(self.out / RECORDS_FILE, {"settings_digest": self.digest, "speeds": records}, indent=None)
         n_steps = sum(r.n_steps for r in runs if r.speed_kmh in self._fresh)
+        if started is not None:
+            wall_seconds = time.perf_counter() - started
         timing = {
             "compute_seconds": compute_seconds,
             "wall_seconds": wall_seconds,

@@ -152,7 +152,7 @@ def write_batch(runs_dir: Path, number: int, digest: str, records: list[dict], r
                     t_last_axle_off=np.array([r.t_last_axle_off for r in runs]))
         with atomic_path(runs_dir / f"histories-{stem}.npz") as tmp, open(tmp, "wb") as fh:
             np.savez(fh, **data)
-    write_json(runs_dir / f"records-{stem}.json", {"settings_digest": digest, "records": records})
+    write_json(runs_dir / f"records-{stem}.json", {"settings_digest": digest, "records": records}, indent=None)
 
 
 def records_in(runs_dir: Path) -> list[tuple[Path, dict]]:
@@ -344,7 +344,7 @@ def earlier_runs(out: Path, digest: str, speeds_kmh, prepared=None) -> tuple[dic
             records = []
         pending = [r for r in records if mine(r) and float(r["speed_kmh"]) not in found]
         ds = None
-        if any(r.get("histories", True) is not False for r in pending) and (out / "histories.nc").exists():
+        if pending and (out / "histories.nc").exists():
             try:
                 ds = read_histories(out / "histories.nc")
             except (OSError, ValueError, KeyError) as exc:
@@ -353,7 +353,7 @@ def earlier_runs(out: Path, digest: str, speeds_kmh, prepared=None) -> tuple[dic
         index = {} if ds is None else {float(v): i for i, v in enumerate(ds["speed_kmh"].values)}
         for r in pending:
             v = float(r["speed_kmh"])
-            if v in index and r.get("histories", True) is not False:
+            if v in index:  # (a record of maxima may have had its histories computed after)
                 offer(r, ds, index[v], out / "histories.nc")
             if v not in found:  # no histories kept (or not reproducible): the record
                 offer_record(r, out / RECORDS_FILE)

@@ -9,7 +9,11 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from ._kernels import _carve, _passage_modes, _passage_scratch, _sections_row, _sosfilt_lanes, _start_backward
+from ..post.filter_kernels import carve as _carve
+from ..post.filter_kernels import sections_row as _sections_row
+from ..post.filter_kernels import sosfilt_lanes as _sosfilt_lanes
+from ..post.filter_kernels import start_backward as _start_backward
+from ._kernels import _passage_modes, _passage_scratch
 
 __all__ = ["passage_maxima", "BOUND_SLACK"]
 

@@ -19,7 +19,6 @@ without them (:mod:`railbridge.modal._maxima`): what the design check reads.
 
 from __future__ import annotations
 
-import functools
 import math
 import threading
 import time
@@ -129,44 +128,22 @@ class ModalMaxima:
     grid_step: int
 
 
-@functools.lru_cache(maxsize=64)
 def _filter(cutoff_hz: float, dt: float):
-    """``(sos, zi, padlen)`` of :func:`railbridge.post.filters.lowpass`, or None where it
-    does not filter (corner near Nyquist)."""
-    import scipy.signal
+    """``(sos, zi, padlen)`` of :func:`railbridge.post.filters.lowpass`
+    (:func:`~railbridge.post.filters.design`), or None where it does not filter (corner
+    near Nyquist)."""
+    from ..post.filters import design
 
-    from ..post.filters import _butter, corner_frequency
-
-    fb = corner_frequency(cutoff_hz)
-    if fb >= 0.95 * (0.5 / dt):
-        return None
-    sos = np.ascontiguousarray(_butter(fb, 1.0 / dt), dtype=float)
-    zi = np.ascontiguousarray(scipy.signal.sosfilt_zi(sos))
-    # scipy.signal.sosfiltfilt's default pad length
-    ntaps = 2 * sos.shape[0] + 1 - min(int((sos[:, 2] == 0).sum()), int((sos[:, 5] == 0).sum()))
-    return sos, zi, 3 * ntaps
+    spec = design(float(cutoff_hz), float(dt))
+    return None if spec is None else (spec.sos, spec.zi, spec.padlen)
 
 
 def lowpass_compiled(signal: np.ndarray, dt: float, cutoff_hz: float) -> np.ndarray:
-    """:func:`railbridge.post.filters.lowpass` (same filter, padding and initial states) in a
-    compiled loop: equal to it to rounding (1e-12 of the largest value,
-    tests/test_modal_solver.py), many times faster on short records -- scipy's
-    ``sosfiltfilt`` costs about 0.4 ms per 7 000-step passage, more than the modal recursion
-    itself; :func:`~railbridge.modal._kernels.sosfiltfilt_flat` filters a batch of passages
-    side by side at 7 ns per sample."""
+    """:func:`railbridge.post.filters.lowpass`, which now runs the compiled loop itself (kept
+    for callers of the modal package)."""
     from ..post.filters import lowpass
-    from ._kernels import sosfiltfilt_columns
 
-    signal = np.asarray(signal, dtype=float)
-    spec = _filter(float(cutoff_hz), float(dt))
-    if spec is None or signal.ndim != 2 or signal.shape[0] <= 3 * (2 * spec[0].shape[0] + 1):
-        return lowpass(signal, dt, cutoff_hz)  # the same exceptions (and warning) as lowpass
-    sos, zi, padlen = spec
-    if signal.shape[0] <= padlen:  # pragma: no cover - the guard above is stricter
-        return lowpass(signal, dt, cutoff_hz)
-    out = np.empty_like(signal)
-    sosfiltfilt_columns(sos, zi, padlen, np.ascontiguousarray(signal), out)
-    return out
+    return lowpass(signal, dt, cutoff_hz)
 
 
 _scratch = threading.local()

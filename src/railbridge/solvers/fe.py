@@ -196,10 +196,14 @@ class FESolver(Solver):
             p.structure.system, [q.forces for q in group], [q.state0 for q in group], case.analysis.dt,
             [q.passage.n_steps for q in group], p.observation, sections=_section_rows(p), **kw,
         )
+        # the group's accelerations filtered side by side, its section forces completed: the
+        # method's work, timed with the integration
+        filtered = _lowpass_group(p, hists)
+        forces = [_forces(p, h, q.forces, q.forces.values) for q, h in zip(group, hists)]
         elapsed = time.perf_counter() - t0
         total = sum(q.passage.n_steps for q in group) or 1
-        return [run_result(p, q.passage, h, elapsed * q.passage.n_steps / total,
-                           forces=_forces(p, h, q.forces, q.forces.values)) for q, h in zip(group, hists)]
+        return [run_result(p, q.passage, h, elapsed * q.passage.n_steps / total, filtered=a, forces=f)
+                for q, h, a, f in zip(group, hists, filtered, forces)]
 
     def _vehicle_run(self, p: Prepared, speed_kmh: float) -> RunResult:
         """One passage of a train of vehicles in contact (:mod:`railbridge.interaction`)."""
@@ -276,6 +280,18 @@ def _loads(p: Prepared, speed_kmh: float) -> _Loads:
     if np.any(f0):
         cholesky_solve_inplace(factor(s.system.mass), f0)
     return _Loads(q, forces, State(np.zeros(s.n_dof), np.zeros(s.n_dof), f0))
+
+
+def _lowpass_group(p: Prepared, hists) -> list:
+    """The accelerations of a lockstep group low-passed to the cut-off, side by side
+    (:func:`~railbridge.post.filters.lowpass_batch`: each the bits of its own
+    :func:`~railbridge.post.filters.lowpass`); a response that is not finite is left to
+    :func:`~railbridge.solvers.base.run_result`, which refuses it."""
+    from ..post.filters import lowpass_batch
+
+    if not all(np.all(np.isfinite(h.acceleration)) for h in hists):
+        return [None] * len(hists)
+    return lowpass_batch([h.acceleration for h in hists], p.case.analysis.dt, p.structure.cutoff_hz)
 
 
 def _section_rows(p: Prepared):

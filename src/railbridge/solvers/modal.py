@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import logging
 import math
+import time
 from dataclasses import replace
 from typing import TYPE_CHECKING
 
@@ -105,8 +106,10 @@ class ModalSolver(Solver):
 
         p = prepared
         passages = make_passages(p.case, speeds_kmh)
-        hists, elapsed = integrate_passages(p.setup, p.observation, passages, p.structure.cutoff_hz)
+        t0 = time.perf_counter()
+        hists, _ = integrate_passages(p.setup, p.observation, passages, p.structure.cutoff_hz)
         forces = self.section_forces(p, passages) if p.sections is not None else [None] * len(passages)
+        elapsed = time.perf_counter() - t0  # the recursion, the filter and the section forces
         total = sum(q.n_steps for q in passages) or 1
         return [run_result(p, q, h, elapsed * q.n_steps / total, filtered=h.acceleration_filtered, forces=f)
                 for q, h, f in zip(passages, hists, forces)]
@@ -118,8 +121,6 @@ class ModalSolver(Solver):
         path, bit for bit (tests/test_modal_solver.py), without the histories.  Where the
         kernels' path does not apply (``passage_maxima`` returns None) through
         :meth:`run_many` as every method."""
-        import time
-
         from ..modal.solver import passage_maxima
         from ..post.envelopes import envelope_row, force_maxima
 
@@ -132,8 +133,8 @@ class ModalSolver(Solver):
         got = passage_maxima(p.setup, p.observation, passages, p.structure.cutoff_hz, n)
         if got is None:
             return super().maxima(prepared, speeds, n_full)
-        elapsed = time.perf_counter() - t0
         forces = self.section_forces(p, passages) if p.sections is not None else [None] * len(passages)
+        elapsed = time.perf_counter() - t0  # the kernels' maxima and the section forces
         dt, cutoff = case.analysis.dt, float(p.structure.cutoff_hz)
         total = sum(q.n_steps for q in passages) or 1
         out = []
