@@ -112,8 +112,11 @@ def sweep(
     full = keep == "all" if with_histories is None else bool(with_histories)
     if speeds_kmh is not None:
         case = case.with_speeds(speeds_kmh)
-    # a given set-up must come from the same case; only the speeds may differ
-    p = replace(prepared, case=case) if prepared is not None else prepare(case)
+    # a given set-up must come from the same case; only the speeds may differ (the set-up's
+    # case also has the time step its method chose, where the case left it to the method)
+    p = replace(prepared, case=prepared.case.with_speeds(case.analysis.speeds_kmh)) if prepared is not None \
+        else prepare(case)
+    case = p.case
     rows, held, compute = [], {}, 0.0
     speeds = case.analysis.speeds_kmh
     governing = GoverningSpeeds() if keep == "governing" else None

@@ -53,7 +53,9 @@ def read_toml(path: str | Path) -> dict[str, Any]:
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise CaseError(f"not valid TOML: {exc}", source=str(path)) from None
+        hint = (" (a CSV file: an inventory of bridges is run by `railbridge fleet`)"
+                if path.suffix.lower() == ".csv" else "")
+        raise CaseError(f"not valid TOML: {exc}{hint}", source=str(path)) from None
 
 
 def load_case(path: str | Path, *, for_check: bool = False) -> Case:
@@ -451,10 +453,12 @@ def _parse_track(top: Table, base_dir: Path) -> tuple[Track | None, Irregularity
         track = Track.from_parameters(model, params, per_rail_seat=per_rail_seat, approach=approach,
                                       rail=Rail(rails=rails, **rail_kw), preset=preset_name, **kw)
     except ValueError as exc:
-        from ..model.track import ApproachError
+        from ..model.track import ApproachError, TrackParameterError
 
         if isinstance(exc, ApproachError):
             raise t.error(f"approach.{exc.key}", exc.message) from None
+        if isinstance(exc, TrackParameterError):
+            raise t.error(exc.key, exc.message) from None
         raise t.error(None, str(exc)) from None
     _check_track_geometry(t, track)
     return track, irregularity
@@ -552,7 +556,11 @@ def _parse_analysis(top: Table) -> Analysis:
         v = a.number(k, None)  # read even when absent, so finish() lists it as allowed
         if v is not None:
             params[k] = v
-    dt = a.number("dt", unit="s", positive=True)
+    # "auto" (or no dt): the method's own step from the model's acceleration cut-off
+    given = a.raw("dt", "auto")
+    if isinstance(given, str) and given != "auto":
+        raise a.error("dt", f"expected a number (the time step in s) or \"auto\", got {given!r}")
+    dt = None if given == "auto" else a.number("dt", unit="s", positive=True)
     speeds = parse_speeds(a.raw("speeds_kmh", required=True), a.error)
     free = a.number("free_vibration", 1.0, unit="s", minimum=0.0)
     cutoff = a.number("cutoff_frequency", None, unit="Hz", positive=True)
@@ -608,7 +616,10 @@ def _parse_outputs(top: Table, bridge: Bridge, track: Track | None) -> tuple[Out
         x = o.number("x", unit="m")
         layer = o.string("layer", "deck", choices=("deck", "rail", "sleeper", "ballast"))
         o.finish()
-        outs.append(OutputPoint(name, x, layer))
+        try:
+            outs.append(OutputPoint(name, x, layer))
+        except ValueError as exc:  # the name (a label that names result files)
+            raise o.error("name", str(exc)) from None
     for i, p in enumerate(outs):
         try:
             lo, hi = layer_extent(bridge, track, p.layer)
@@ -632,6 +643,9 @@ def parse_case(data: dict[str, Any], *, source: str | None = None, base_dir: str
     refused; a design train that has the data stands in for it
     (:func:`railbridge.checks.trains.check_stand_in`), as the check runs the design trains
     only."""
+    if "bridge" not in data and ("axis" in data or "case" in data):
+        raise CaseError("this is a study file, not a case file (it has case = ... and [[axis]], no [bridge]): run it "
+                        "with `railbridge study FILE --out DIR`", source=source)
     top = Table(data, "", source)
     title = top.string("title", "untitled case")
     bridge = _parse_bridge(top)

@@ -6,6 +6,7 @@ from __future__ import annotations
 from typing import Any
 
 from ..model.design import COMFORT_LEVELS, DYNAMIC_FACTOR_NAMES, TRACK_FORMS, DesignSettings
+from ..model.limits import FORCE_ENV, MAX_SPEEDS, force_requested
 from ..tables import Table
 
 __all__ = ["parse_design"]
@@ -47,9 +48,15 @@ def parse_design(top: Table) -> DesignSettings | None:
         kw["hslm_b"] = hslm_b
     d.finish()
     try:
-        return DesignSettings(**kw)
+        design = DesignSettings(**kw)
     except ValueError as exc:
         # the message names its key first where one key is at fault
         msg = str(exc)
-        key = next((k for k in ("hslm_b", "classification_factor") if msg.startswith(k)), None)
+        key = next((k for k in ("hslm_b", "classification_factor", "step_kmh", "refine_kmh", "start_speed_kmh")
+                    if msg.startswith(k)), None)
         raise d.error(key, msg) from None
+    if design.n_speeds > MAX_SPEEDS and not force_requested(None):
+        raise d.error("step_kmh", f"step_kmh = {design.step_kmh:g} km/h gives {design.n_speeds} speeds per train, more "
+                                  f"than {MAX_SPEEDS}: is it in km/h (typically 5)? For a deliberate big check use "
+                                  f"--force (or set {FORCE_ENV}=1)")
+    return design

@@ -228,8 +228,18 @@ def write_histories(target: str | Path, runs: Sequence, attrs: dict | None = Non
 
 
 def read_histories(path: str | Path) -> xr.Dataset:
-    """Load a histories file fully into memory (and close it)."""
+    """Load a histories file fully into memory (and close it); a file that cannot be parsed
+    is a :class:`~railbridge.errors.ResultFileError`."""
     import xarray as xr
 
-    with xr.open_dataset(path, engine="scipy") as ds:
-        return ds.load()
+    from .results import _unreadable
+
+    if not Path(path).is_file():  # the OS error names the file (and says what it is)
+        open(path, "rb").close()
+    try:
+        with xr.open_dataset(path, engine="scipy") as ds:
+            return ds.load()
+    except (OSError, MemoryError):
+        raise
+    except Exception as exc:  # whatever scipy's netCDF reader meets in a broken file
+        raise _unreadable(path, exc) from None

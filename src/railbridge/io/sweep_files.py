@@ -7,6 +7,8 @@ Layout of ``DIR``::
     envelope.csv      one row per speed and output point (rewritten as the speeds finish)
     deck_forces.csv   with internal forces: per speed and deck-grid section the extremes of the bending
                       moment and shear, and those of the train's static passage
+    influence_lines.csv  per output point the deflection (and deck moment and shear) per unit
+                      load moved along the running surface (railbridge.fe.influence)
     runs/records-NNNN.json   the records of the speeds finished so far (railbridge.io.sweep_records),
     runs/histories-NNNN.npz  and the histories of those that may be kept, while the sweep runs
     histories.nc      the histories it keeps (``[analysis] histories``), dims (speed_kmh, time,
@@ -40,11 +42,15 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from ..fe.influence import influence_lines
+from ..guards import deflection_warnings, passage_warnings
 from ..post.envelopes import GoverningSpeeds, envelope_of
 from ..solve import PassageMaxima, Prepared, RunResult
 from ..summary import model_summary, point_governing, vehicle_governing
 from .case_digest import settings_digest
-from .results import write_deck_forces_csv, write_envelope_csv, write_histories, write_json, write_text_atomic
+from .results import (
+    write_deck_forces_csv, write_envelope_csv, write_histories, write_influence_csv, write_json, write_text_atomic,
+)
 from .sweep_records import RECORDS_FILE, batch_number, earlier_runs, record_maxima, speed_record, write_batch
 
 __all__ = ["SweepWriter", "FLUSH_SECONDS"]
@@ -275,11 +281,21 @@ class SweepWriter:
             log.info("%s: no histories of %s km/h (not held)", self.out, ", ".join(f"{v:g}" for v in want))
         env = envelope_of(self.rows)
         write_envelope_csv(self.out / "envelope.csv", env)
+        # speeds that loaded nothing (a braking train that stopped short of the bridge) and
+        # deflections no bridge has: flagged on the terminal and in summary.json, once (the
+        # former is a guard of the case that prepare may already have reported)
+        for note in passage_warnings(self.prepared.case, refuse=False) + deflection_warnings(self.prepared.case, self.rows):
+            if note not in self.summary["warnings"]:
+                log.warning("%s", note)
+                self.summary["warnings"] = [*self.summary["warnings"], note]
         records = [self._records[v] for v in sorted(self._records)]
         if records and all(r.get("sections") for r in records):
             write_deck_forces_csv(self.out / "deck_forces.csv", records)
         else:
             (self.out / "deck_forces.csv").unlink(missing_ok=True)
+        p = self.prepared
+        sections = p.sections.sections if p.sections is not None else None
+        write_influence_csv(self.out / "influence_lines.csv", influence_lines(p.structure, p.case.outputs, sections))
         governing = point_governing(env)
         runs = self.runs
         extra = {}

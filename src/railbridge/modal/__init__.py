@@ -15,7 +15,7 @@ import importlib
 __all__ = [
     "ModalBasis", "modal_basis", "recursion_coefficients", "auto_max_frequency",
     "ModalRecursion", "ModalHistory", "ModalMaxima", "integrate_passages", "passage_maxima",
-    "lowpass_compiled",
+    "lowpass_compiled", "modal_forces",
 ]
 
 _LAZY = {
@@ -24,6 +24,7 @@ _LAZY = {
     "ModalRecursion": ".solver", "ModalHistory": ".solver",
     "integrate_passages": ".solver", "lowpass_compiled": ".solver", "ModalMaxima": ".solver",
     "passage_maxima": ".solver",
+    "modal_forces": "._kernels",  # the modal loads of moving axles, also the static part of section forces
 }
 
 

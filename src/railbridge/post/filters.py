@@ -21,8 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["lowpass", "lowpass_batch", "corner_frequency", "design", "FilterDesign", "FILTER_ORDER",
-           "PASSBAND_LOSS_DB"]
+__all__ = ["lowpass", "lowpass_batch", "corner_frequency", "design", "butterworth_sos", "FilterDesign",
+           "FILTER_ORDER", "PASSBAND_LOSS_DB"]
 
 log = logging.getLogger(__name__)
 
@@ -115,6 +115,13 @@ def _butter(fb: float, fs: float) -> tuple[np.ndarray, np.ndarray]:
         except OSError:  # a read-only or full disk: no cache, the same filter
             tmp.unlink(missing_ok=True)
     return _frozen(sos), _frozen(zi)
+
+
+def butterworth_sos(fb: float, fs: float) -> np.ndarray:
+    """Second-order sections (float64 (4, 6)) of the order-:data:`FILTER_ORDER` Butterworth
+    low-pass with corner ``fb`` [Hz] at the sampling rate ``fs`` [Hz]: the filter
+    :func:`lowpass` applies forward and backward (a copy: the design is shared)."""
+    return _butter(float(fb), float(fs))[0].copy()
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:

@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..model.limits import force_requested
+from ..model.time_step import MODAL_STEPS_PER_CUTOFF
 from ..passage import passages as make_passages
 from .base import PassageMaxima, Prepared, Refusal, RunResult, Solver, output_observation, run_result, section_plan
 
@@ -64,6 +65,10 @@ class ModalSolver(Solver):
     name = "modal"
     reads = ("analysis.modes",)
     fast_maxima = True
+    # the recursion is exact between steps: its only error is the sampling of the peak
+    steps_per_cutoff = MODAL_STEPS_PER_CUTOFF
+    warn_steps_per_cutoff = MODAL_STEPS_PER_CUTOFF
+    time_step_error = "0.4 % (at 5 steps)"
 
     def scope(self, case: Case) -> Refusal | None:
         if case.analysis.train_acceleration != 0.0:
@@ -80,16 +85,22 @@ class ModalSolver(Solver):
         from ..modal.basis import modal_basis
         from ..modal.solver import ModalRecursion
 
-        a = case.analysis
         self.check_scope(case)
         forced = force_requested(force)
+
+        def build():
+            guards.check_model_size(case, None, force=forced)
+            return build_structure(case.bridge, None, cutoff_hz=case.analysis.cutoff_frequency)
+
+        case, structure = self.model_and_step(case, structure, build)
+        a = case.analysis
         notes = guards.speed_warnings(case)
         notes += guards.train_warnings(case)
         guards.check_resources(case, force=forced)
         if structure is None:
-            guards.check_model_size(case, None, force=forced)
-            structure = build_structure(case.bridge, None, cutoff_hz=a.cutoff_frequency)
+            structure = build()
         notes += guards.time_step_warnings(case, structure)
+        notes += self.time_step_notes(case, structure)
         notes += guards.structure_warnings(case, structure)
         basis = modal_basis(structure, a.dt, a.modes)
         log.info("modal solver: %s", basis.note)
@@ -175,7 +186,7 @@ class ModalSolver(Solver):
                 for q, h in zip(passages, hists)]
 
     def lockstep_width(self, prepared: Prepared) -> int:
-        from ..integrate._common import BATCH_WIDTH
+        from ..integrate import BATCH_WIDTH
 
         return BATCH_WIDTH
 
