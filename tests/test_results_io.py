@@ -83,11 +83,13 @@ def test_failing_netcdf_write_keeps_old_histories(tmp_path, monkeypatch):
     write_histories(target, old)
     before = target.read_bytes()
 
-    def broken(self, path, *args, **kwargs):
-        Path(path).write_bytes(b"CDF\x01 truncated")
+    import scipy.io
+
+    def broken(self, *args, **kwargs):  # the header written, then the disk is full
+        self.fp.write(b"CDF\x02 truncated")
         raise OSError("no space left on device")
 
-    monkeypatch.setattr(xr.Dataset, "to_netcdf", broken)
+    monkeypatch.setattr(scipy.io.netcdf_file, "flush", broken)
     with pytest.raises(OSError, match="no space"):
         write_histories(target, [fake_run(255.0, 9)])
     assert target.read_bytes() == before

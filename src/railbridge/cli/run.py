@@ -29,14 +29,34 @@ def _sweep_executor(prepared, workers: int | None, scheduler: str | None):
 
 def _run_sweep(case_path: str, out: str, speeds, plots: bool, workers=None, scheduler=None, histories=None) -> int:
     from ..io.case_file import load_case
-    from ..io.sweep_files import SweepWriter
-    from ..sweep import histories_of, pending_batches, sweep
 
     case = load_case(case_path)
     if speeds is not None:
         case = case.with_speeds(speeds)
     if histories is not None:  # --histories overrides [analysis] histories
         case = dataclasses.replace(case, analysis=dataclasses.replace(case.analysis, histories=histories))
+    # the figures are drawn by worker processes forked now, before numba and scipy are loaded:
+    # they import matplotlib while the sweep runs and draw each figure once its files exist
+    figures = _figure_workers() if plots else None
+    rc = None
+    try:
+        rc = _sweep_into(case, case_path, out, figures, workers, scheduler)
+        return rc
+    finally:
+        if figures is not None:  # interrupted or failed: at once
+            figures.close(wait=rc == EXIT_OK)
+
+
+def _figure_workers():
+    from ..plot.background import FigureWorkers
+
+    return FigureWorkers()
+
+
+def _sweep_into(case, case_path: str, out: str, figures, workers, scheduler) -> int:
+    from ..io.sweep_files import SweepWriter
+    from ..sweep import histories_of, pending_batches, sweep
+
     t0 = time.perf_counter()
     prepared = prepare_case(case, case_path)
     s = prepared.structure
@@ -52,6 +72,10 @@ def _run_sweep(case_path: str, out: str, speeds, plots: bool, workers=None, sche
     executor = _sweep_executor(prepared, workers, scheduler) if scheduler else None
     # speeds finished before in `out` with the same settings are reused (SweepWriter)
     writer = SweepWriter(out, prepared, case_file=case_path)
+    if figures is not None:  # summary.json holds the model now: its figures while the sweep runs
+        from ..plot.tasks import figure_tasks
+
+        figures.submit(out, figure_tasks(out, early=True))
     if writer.discarded:
         print(f"  {writer.discarded} speed(s) in {out} were computed with other settings: discarded")
     todo = [v for b in pending_batches(prepared, case.analysis.speeds_kmh, writer.reused) for v in b]
@@ -123,10 +147,9 @@ def _run_sweep(case_path: str, out: str, speeds, plots: bool, workers=None, sche
                 print(f"    ... {len(seps) - 5} more separation(s) in summary.json")
         if vehicles["vehicle_data"] != "as given":
             print(f"  note: {vehicles['vehicle_data']}")
-    if plots:
-        from ..plot.files import write_figures
-
-        write_figures(out)
+    if figures is not None:  # the results are printed first; the figures come from the finished folder
+        figures.submit(out, figure_tasks(out, early=False), fresh=True)
+        figures.wait()
     print(f"results in {out} (integration {result.compute_seconds:.2f} s)")
     return EXIT_OK
 

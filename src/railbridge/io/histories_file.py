@@ -25,7 +25,8 @@ from ..post.spectral import amplitude_spectrum
 if TYPE_CHECKING:  # xarray (and pandas) load in the functions that build or read datasets
     import xarray as xr
 
-__all__ = ["Variable", "histories_variables", "histories_dataset", "write_histories", "read_histories"]
+__all__ = ["Variable", "histories_variables", "histories_dataset", "write_histories", "read_histories",
+           "HistoriesFile"]
 
 
 @dataclass(frozen=True)
@@ -243,3 +244,82 @@ def read_histories(path: str | Path) -> xr.Dataset:
         raise
     except Exception as exc:  # whatever scipy's netCDF reader meets in a broken file
         raise _unreadable(path, exc) from None
+
+
+class HistoriesFile:
+    """A ``histories.nc`` read without xarray (``scipy.io.netcdf_file``, into memory): what
+    the figures of a folder need from it, for a process that draws them without importing
+    xarray and pandas (:mod:`railbridge.plot.files`).
+
+    Attributes
+    ----------
+    attrs : dict
+        The global attributes (strings decoded).
+    speeds : float64 (n_speeds,)
+        [km/h].
+    points : list of str
+    """
+
+    def __init__(self, path: str | Path):
+        from scipy.io import netcdf_file
+
+        from .results import _unreadable
+
+        if not Path(path).is_file():
+            open(path, "rb").close()  # the OS error names the file
+        try:
+            f = netcdf_file(path, "r", mmap=False)
+            try:
+                self.attrs = {k: _text(v) for k, v in f._attributes.items()}
+                self._vars = {k: (tuple(v.dimensions), np.array(v.data)) for k, v in f.variables.items()}
+            finally:
+                f.close()
+            self.speeds = self._vars["speed_kmh"][1].astype(float)
+            chars = self._vars["point"][1]
+            self.points = [b"".join(row).decode("utf-8") for row in chars.reshape(chars.shape[0], -1)]
+            self._n = self._vars["n_steps"][1].astype(np.int64)
+        except (OSError, MemoryError):
+            raise
+        except Exception as exc:  # whatever scipy's netCDF reader meets in a broken file
+            raise _unreadable(path, exc) from None
+
+    def __contains__(self, name: str) -> bool:
+        return name in self._vars
+
+    def index(self, speed_kmh: float) -> int:
+        """The position of ``speed_kmh`` among :attr:`speeds` (KeyError when it is not there)."""
+        hit = np.flatnonzero(self.speeds == float(speed_kmh))
+        if not hit.size:
+            raise KeyError(f"no histories at {speed_kmh:g} km/h")
+        return int(hit[0])
+
+    def n_steps(self, speed_kmh: float) -> int:
+        return int(self._n[self.index(speed_kmh)])
+
+    def values(self, name: str) -> np.ndarray:
+        """The variable ``name`` as stored (all speeds, NaN padding)."""
+        return self._vars[name][1]
+
+    def of_speed(self, name: str, speed_kmh: float, point: str | None = None) -> np.ndarray:
+        """Variable ``name`` at one speed: its time axis cut to that run's steps, and at one
+        ``point`` when the variable has that dimension."""
+        dims, data = self._vars[name]
+        i = self.index(speed_kmh)
+        x = data[i]
+        rest = dims[1:]
+        if rest and rest[0] == "time":
+            x = x[: self.n_steps(speed_kmh) + 1]
+        if point is not None and "point" in rest:
+            x = np.take(x, self.points.index(point), axis=rest.index("point"))
+        return x
+
+    def time(self, speed_kmh: float) -> np.ndarray:
+        return self._vars["time"][1][: self.n_steps(speed_kmh) + 1]
+
+
+def _text(v):
+    """A netCDF attribute as Python data: text decoded, one-element arrays as numbers."""
+    if isinstance(v, bytes):
+        return v.decode("utf-8")
+    a = np.asarray(v)
+    return a.item() if a.size == 1 else a

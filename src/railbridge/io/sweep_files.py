@@ -129,6 +129,11 @@ class SweepWriter:
                 (self.out / stale).unlink(missing_ok=True)
             shutil.rmtree(self.out / "runs", ignore_errors=True)
         self._write_summary(complete=False)
+        # the influence lines depend on the model alone: written now, so that their figure can be
+        # drawn while the sweep runs (railbridge.plot.background)
+        p = self.prepared
+        sections = p.sections.sections if p.sections is not None else None
+        write_influence_csv(self.out / "influence_lines.csv", influence_lines(p.structure, p.case.outputs, sections))
 
     @property
     def _one_speed(self) -> bool:
@@ -293,9 +298,6 @@ class SweepWriter:
             write_deck_forces_csv(self.out / "deck_forces.csv", records)
         else:
             (self.out / "deck_forces.csv").unlink(missing_ok=True)
-        p = self.prepared
-        sections = p.sections.sections if p.sections is not None else None
-        write_influence_csv(self.out / "influence_lines.csv", influence_lines(p.structure, p.case.outputs, sections))
         governing = point_governing(env)
         runs = self.runs
         extra = {}

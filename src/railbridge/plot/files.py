@@ -25,7 +25,9 @@ from .figures import (
     vehicle_history_figure,
 )
 
-__all__ = ["write_figures", "write_comparison"]
+__all__ = ["write_figures", "write_comparison", "figure_tasks", "draw_figure", "FigureFolder", "EARLY_FIGURES"]
+
+from .tasks import EARLY_FIGURES, figure_tasks  # noqa: E402  (re-exported: light, no matplotlib)
 
 
 def _save(fig, path: Path) -> Path:
@@ -38,138 +40,183 @@ def _save(fig, path: Path) -> Path:
 
 def write_figures(out: str | Path) -> list[Path]:
     """Mode shapes, and envelope (when several speeds), history and spectrum figures for every
-    output point; with sprung-mass vehicles also ``vehicles.png``.
+    output point; with sprung-mass vehicles also ``vehicles.png``; the deck's moment and
+    shear envelopes and the influence lines when the folder has their tables.
 
     The history and spectrum are drawn at the speed of the largest deflection; a folder
     without ``histories.nc`` (a method that computes peak values only, ``summary.json``'s
-    ``method`` says which) has the envelopes alone.
+    ``method`` says which; or ``histories = "none"``) has the envelopes alone.  One figure at
+    a time in this process (:func:`figure_tasks`, :func:`draw_figure`; the command line
+    draws them in worker processes while the sweep runs, :mod:`railbridge.plot.background`).
 
     Returns
     -------
     list of Path
         The PNG files written into ``out/figures``.
     """
-    out = Path(out)
-    summary = read_json(out / "summary.json")
-    env = read_envelope_csv(out / "envelope.csv")
-    ds = read_histories(out / "histories.nc") if (out / "histories.nc").exists() else None
-    fig_dir = out / "figures"
-    fig_dir.mkdir(exist_ok=True)
-    title = summary.get("title", "")
-    acc = float(summary.get("analysis", {}).get("train_acceleration_ms2", 0.0))
-    speed_label, speed_note = speed_axis(acc)
-    # constant-speed resonances mean nothing against the entry speed of a braking train
-    reson = [] if acc else [(r["order"], r["speed_kmh"]) for r in summary.get("resonance_speeds_kmh", [])]
-    written = []
-    if summary.get("geometry"):
-        written.append(_save(model_figure(summary["geometry"], bridge=summary.get("bridge"), title=f"{title} — model"),
-                             fig_dir / "model.png"))
-    ms = summary.get("mode_shapes")
-    if ms:
+    folder = FigureFolder(out)
+    return [p for t in figure_tasks(out) if (p := draw_figure(folder, t)) is not None]
+
+
+class FigureFolder:
+    """The files of an output folder the figures read, each read once when first needed
+    (``histories.nc`` without xarray: :class:`~railbridge.io.histories_file.HistoriesFile`)."""
+
+    def __init__(self, out: str | Path):
+        self.out = Path(out)
+        self.dir = self.out / "figures"
+        self._summary = self._env = self._hist = None
+
+    @property
+    def summary(self) -> dict:
+        if self._summary is None:
+            self._summary = read_json(self.out / "summary.json")
+        return self._summary
+
+    @property
+    def env(self):
+        if self._env is None:
+            self._env = read_envelope_csv(self.out / "envelope.csv")
+        return self._env
+
+    @property
+    def histories(self):
+        if self._hist is None:
+            from ..io.histories_file import HistoriesFile
+
+            self._hist = HistoriesFile(self.out / "histories.nc")
+        return self._hist
+
+    @property
+    def title(self) -> str:
+        return self.summary.get("title", "")
+
+    def speed_axis(self):
+        acc = float(self.summary.get("analysis", {}).get("train_acceleration_ms2", 0.0))
+        label, note = speed_axis(acc)
+        # constant-speed resonances mean nothing against the entry speed of a braking train
+        reson = [] if acc else [(r["order"], r["speed_kmh"]) for r in self.summary.get("resonance_speeds_kmh", [])]
+        return label, note, reson
+
+
+def draw_figure(folder: FigureFolder | str | Path, task: tuple) -> Path | None:
+    """Draw one figure of :func:`figure_tasks` into ``out/figures``; returns its path (None
+    when the folder has nothing to draw for it: a vehicle figure without vehicles, a history
+    whose speed has no histories)."""
+    f = folder if isinstance(folder, FigureFolder) else FigureFolder(folder)
+    f.dir.mkdir(exist_ok=True)
+    kind, *arg = task
+    summary, title = f.summary, f.title
+    if kind == "model":
+        return _save(model_figure(summary["geometry"], bridge=summary.get("bridge"), title=f"{title} — model"),
+                     f.dir / "model.png")
+    if kind == "modes":
+        ms = summary["mode_shapes"]
         supports = [0.0, *np.cumsum(summary["bridge"]["spans_m"]).tolist()]
         fig = modes_figure(np.array(ms["x_m"]), np.array(ms["shapes"]), np.array(ms["frequencies_hz"]),
                            supports=supports, title=f"{title} — mode shapes")
-        written.append(_save(fig, fig_dir / "modes.png"))
-    # the deck points (the LM71 deflection is computed at each of them): the deck acceleration
-    # limit of EN 1990 A2.4.4.2.1 is drawn on their envelopes only, not on the rail's
-    deck = {e["point"] for e in summary.get("lm71", [])} or set(env.points)
-    for point in env.points:
+        return _save(fig, f.dir / "modes.png")
+    if kind in ("influence", "deck_forces"):
+        return _deck_figure(f.out, summary, title, f.dir, kind)
+    speed_label, speed_note, reson = f.speed_axis()
+    env = f.env
+    if kind == "envelope":
+        point = arg[0]
         cols = env.of_point(point)
-        if cols["speed_kmh"].size > 1:
-            v0, v1 = cols["speed_kmh"][0], cols["speed_kmh"][-1]
-            estimate = f" ({summary['solver'].upper()} estimate)" if summary.get("method") else ""
-            fig = envelope_figure(
-                cols, point=point, title=f"{title} — envelope at {point}{estimate}",
-                acceleration_limit=ACCELERATION_LIMIT_BALLASTED if point in deck else None,
-                resonances=[(i, v) for i, v in reson if v0 <= v <= v1], speed_label=speed_label, note=speed_note,
-            )
-            written.append(_save(fig, fig_dir / f"envelope_{point}.png"))
-        if ds is None:
-            continue
-        k = int(np.argmax(cols["max_displacement_m"]))
-        v = float(cols["speed_kmh"][k])
-        sel = ds.sel(speed_kmh=v, point=point)
-        n = int(ds["n_steps"].sel(speed_kmh=v)) + 1
-        t = sel["time"].values[:n]
+        # the deck points (the LM71 deflection is computed at each of them): the deck acceleration
+        # limit of EN 1990 A2.4.4.2.1 is drawn on their envelopes only, not on the rail's
+        deck = {e["point"] for e in summary.get("lm71", [])} or set(env.points)
+        v0, v1 = cols["speed_kmh"][0], cols["speed_kmh"][-1]
+        estimate = f" ({summary['solver'].upper()} estimate)" if summary.get("method") else ""
+        fig = envelope_figure(
+            cols, point=point, title=f"{title} — envelope at {point}{estimate}",
+            acceleration_limit=ACCELERATION_LIMIT_BALLASTED if point in deck else None,
+            resonances=[(i, v) for i, v in reson if v0 <= v <= v1], speed_label=speed_label, note=speed_note,
+        )
+        return _save(fig, f.dir / f"envelope_{point}.png")
+    ds = f.histories
+    if kind == "vehicles":
+        return _vehicle_figure(ds, env, title, reson, f.dir, speed_label, speed_note) if "contact_force_min" in ds \
+            else None
+    point = arg[0]
+    cols = env.of_point(point)
+    v = float(cols["speed_kmh"][int(np.argmax(cols["max_displacement_m"]))])
+    cutoff = float(ds.attrs["cutoff_hz"])
+    if v not in ds.speeds:
+        return None
+    if kind == "history":
         fig = history_figure(
-            t, sel["displacement"].values[:n], sel["acceleration"].values[:n], sel["acceleration_raw"].values[:n],
-            title=f"{title} — {point} at {v:g} km/h", t_last_axle_off=float(ds["t_last_axle_off"].sel(speed_kmh=v)),
-            cutoff_hz=float(ds.attrs["cutoff_hz"]),
+            ds.time(v), ds.of_speed("displacement", v, point), ds.of_speed("acceleration", v, point),
+            ds.of_speed("acceleration_raw", v, point), title=f"{title} — {point} at {v:g} km/h",
+            t_last_axle_off=float(ds.of_speed("t_last_axle_off", v)), cutoff_hz=cutoff,
         )
-        written.append(_save(fig, fig_dir / f"history_{point}.png"))
-        # spectra at the speed of the largest deflection and at the lowest speed (the study's
-        # Figs. 10 and 13 look at 140 km/h, where higher-mode content is most visible)
-        # (the free vibration at the record's end tapered, so its cut does not leak)
-        speeds = dict.fromkeys([v, float(cols["speed_kmh"][0])])
-        series = [(f"unfiltered acceleration, {u:g} km/h", *_tapered(ds, u, point)) for u in speeds]
-        fig = spectrum_figure(
-            series, cutoff_hz=float(ds.attrs["cutoff_hz"]),
-            f_max=max(60.0, 1.5 * float(ds.attrs["cutoff_hz"])), title=f"{title} — spectrum at {point}\n(free vibration after the last axle tapered to zero)",
-        )
-        written.append(_save(fig, fig_dir / f"spectrum_{point}.png"))
-    if ds is not None and "contact_force_min" in ds:
-        written.append(_vehicle_figure(ds, env, title, reson, fig_dir, speed_label, speed_note))
-    written += _deck_figures(out, summary, title, fig_dir)
-    return written
+        return _save(fig, f.dir / f"history_{point}.png")
+    # spectra at the speed of the largest deflection and at the lowest speed (the study's
+    # Figs. 10 and 13 look at 140 km/h, where higher-mode content is most visible)
+    # (the free vibration at the record's end tapered, so its cut does not leak)
+    speeds = [u for u in dict.fromkeys([v, float(cols["speed_kmh"][0])]) if u in ds.speeds]
+    series = [(f"unfiltered acceleration, {u:g} km/h", *_tapered(ds, u, point)) for u in speeds]
+    fig = spectrum_figure(
+        series, cutoff_hz=cutoff, f_max=max(60.0, 1.5 * cutoff),
+        title=f"{title} — spectrum at {point}\n(free vibration after the last axle tapered to zero)",
+    )
+    return _save(fig, f.dir / f"spectrum_{point}.png")
 
 
-def _deck_figures(out: Path, summary: dict, title: str, fig_dir: Path) -> list[Path]:
-    """``deck_forces.png`` (moment and shear envelopes along the deck) and
-    ``influence_lines.png``, from the tables of the folder that has them."""
+def _deck_figure(out: Path, summary: dict, title: str, fig_dir: Path, kind: str) -> Path:
+    """``deck_forces.png`` (moment and shear envelopes along the deck) or
+    ``influence_lines.png``, from the folder's table."""
     supports = (summary.get("geometry") or {}).get("supports", [])
-    written = []
-    if (out / "deck_forces.csv").is_file():
+    if kind == "deck_forces":
         env = deck_forces_envelope(read_table_csv(out / "deck_forces.csv", ("side",)))
         fig = deck_forces_figure(env, supports=supports, title=f"{title} — bending moment and shear along the deck")
-        written.append(_save(fig, fig_dir / "deck_forces.png"))
-    if (out / "influence_lines.csv").is_file():
-        table = read_table_csv(out / "influence_lines.csv", ("point",))
-        lines = {}
-        for p in dict.fromkeys(table["point"].tolist()):
-            rows = table["point"] == p
-            lines[p] = {k: table[c][rows] for k, c in (("deflection", "deflection_m_per_N"), ("moment", "moment_Nm_per_N"),
-                                                        ("shear", "shear_N_per_N")) if c in table}
-        s = table["s_m"][table["point"] == next(iter(lines))]
-        fig = influence_figure(s, lines, supports=supports, title=f"{title} — influence lines (static unit load)")
-        written.append(_save(fig, fig_dir / "influence_lines.png"))
-    return written
+        return _save(fig, fig_dir / "deck_forces.png")
+    table = read_table_csv(out / "influence_lines.csv", ("point",))
+    lines = {}
+    for p in dict.fromkeys(table["point"].tolist()):
+        rows = table["point"] == p
+        lines[p] = {k: table[c][rows] for k, c in (("deflection", "deflection_m_per_N"), ("moment", "moment_Nm_per_N"),
+                                                    ("shear", "shear_N_per_N")) if c in table}
+    s = table["s_m"][table["point"] == next(iter(lines))]
+    fig = influence_figure(s, lines, supports=supports, title=f"{title} — influence lines (static unit load)")
+    return _save(fig, fig_dir / "influence_lines.png")
 
 
 def _tapered(ds, speed: float, point: str):
     """(frequencies, amplitudes) of the unfiltered acceleration of one run, its free vibration
     tapered (:func:`~railbridge.plot.figures.end_tapered_spectrum`)."""
-    n = int(ds["n_steps"].sel(speed_kmh=speed)) + 1
-    acc = ds["acceleration_raw"].sel(speed_kmh=speed, point=point).values[:n]
-    return end_tapered_spectrum(acc, float(ds.attrs["dt"]), float(ds["t_last_axle_off"].sel(speed_kmh=speed)))
+    acc = ds.of_speed("acceleration_raw", speed, point)
+    return end_tapered_spectrum(acc, float(ds.attrs["dt"]), float(ds.of_speed("t_last_axle_off", speed)))
 
 
 def _vehicle_figure(ds, env, title, reson, fig_dir, speed_label=SPEED_LABEL, speed_note="") -> Path:
     """``vehicles.png``: the vehicle envelope of a sweep, or the histories of one run (the
-    axle with the smallest contact force and the leading axle)."""
+    axle with the smallest contact force and the leading axle); ``ds`` a
+    :class:`~railbridge.io.histories_file.HistoriesFile`."""
     note = "" if ds.attrs.get("vehicle_data") in (None, "as given") else str(ds.attrs["vehicle_data"])
     cols = env.of_point(env.points[0])
     if cols["speed_kmh"].size > 1:
         v0, v1 = cols["speed_kmh"][0], cols["speed_kmh"][-1]
         fig = vehicle_envelope_figure(
-            cols, static_min=float(ds["static_axle_load"].min()), title=f"{title} — vehicles",
+            cols, static_min=float(ds.values("static_axle_load").min()), title=f"{title} — vehicles",
             note=". ".join(n for n in (note, speed_note) if n),
             resonances=[(i, v) for i, v in reson if v0 <= v <= v1], speed_label=speed_label,
         )
     else:
-        n = int(ds["n_steps"].isel(speed_kmh=0)) + 1
-        force = ds["contact_force"].isel(speed_kmh=0).values[:n]
-        worst = int(np.argmin(ds["contact_force_min"].isel(speed_kmh=0).values))
+        v = float(ds.speeds[0])
+        force = ds.of_speed("contact_force", v)
+        worst = int(np.argmin(ds.of_speed("contact_force_min", v)))
         bodies = ()
         if "body_acceleration" in ds:
-            acc = ds["body_acceleration"].isel(speed_kmh=0).values[:n]
+            acc = ds.of_speed("body_acceleration", v)
             # the centre of the car body with the largest acceleration, and over its bogies
             j = int(np.argmax(np.abs(acc).max(axis=0))) // 3
             bodies = [(3 * j + i, f"car {j + 1}, {p}") for i, p in enumerate(("front bogie", "centre", "rear bogie"))]
         else:
-            acc = ds["sprung_acceleration"].isel(speed_kmh=0).values[:n]
+            acc = ds.of_speed("sprung_acceleration", v)
         fig = vehicle_history_figure(
-            ds["time"].values[:n], force, acc, sorted({0, worst}),
-            title=f"{title} — vehicles at {float(ds['speed_kmh'][0]):g} km/h", note=note, bodies=bodies,
+            ds.time(v), force, acc, sorted({0, worst}),
+            title=f"{title} — vehicles at {v:g} km/h", note=note, bodies=bodies,
         )
     return _save(fig, fig_dir / "vehicles.png")
 
