@@ -175,7 +175,12 @@ def _run_train(case: Case, deck_points: dict, structure, settings: DesignSetting
     """Sweep one train (refined), and its governing values per deck point; the acceleration
     is the largest over the whole deck (:func:`deck_grid`).  ``influence``: point ->
     :func:`train_influence_line` of ``structure`` (computed here when not given)."""
-    case, prepared, grid = _with_deck_grid(case, prepare(case))
+    # the check's own deck model (built by design_check with the case's cut-off) where it is the
+    # one the method would build -- the modal solver on the bare deck of this mass and damping:
+    # built once for every train
+    shared = structure is not None and case.analysis.solver == "modal" and structure.track is None \
+        and case.track is None and structure.bridge == case.bridge
+    case, prepared, grid = _with_deck_grid(case, prepare(case, structure if shared else None))
     n_full = len(case.outputs) - len(grid)
     deck_forces = {}
 

@@ -59,6 +59,27 @@ def modal_refusal(case) -> str | None:
             + "; and ".join(why) + ". Use solver = \"fe\" (time integration of the finite-element model)")
 
 
+#: The modal bases of the last structures prepared, by identity: the design check and the
+#: fleet prepare every train on the same deck, whose modes and recursion are the train's no
+#: matter (the structure is kept with its basis, so that its id stays its own).
+_BASES: dict = {}
+_BASES_KEPT = 8
+
+
+def _basis(structure, dt: float, modes):
+    from ..modal.basis import modal_basis
+
+    key = (id(structure), float(dt), modes)
+    hit = _BASES.get(key)
+    if hit is not None and hit[0] is structure:
+        return hit[1]
+    basis = modal_basis(structure, dt, modes)
+    if len(_BASES) >= _BASES_KEPT:
+        _BASES.pop(next(iter(_BASES)))
+    _BASES[key] = (structure, basis)
+    return basis
+
+
 class ModalSolver(Solver):
     """The exact modal recursion (module docstring)."""
 
@@ -82,7 +103,6 @@ class ModalSolver(Solver):
         guards as the time integration (resources, time step, unit slips)."""
         from .. import guards
         from ..fe.structure import build_structure
-        from ..modal.basis import modal_basis
         from ..modal.solver import ModalRecursion
 
         self.check_scope(case)
@@ -102,7 +122,7 @@ class ModalSolver(Solver):
         notes += guards.time_step_warnings(case, structure)
         notes += self.time_step_notes(case, structure)
         notes += guards.structure_warnings(case, structure)
-        basis = modal_basis(structure, a.dt, a.modes)
+        basis = _basis(structure, a.dt, a.modes)
         log.info("modal solver: %s", basis.note)
         for note in notes:
             log.warning("%s", note)
