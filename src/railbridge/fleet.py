@@ -77,6 +77,12 @@ class FleetSettings:
         Time step [s] (``[analysis] dt``; 1 ms as the bundled check examples).
     free_vibration : float
         Time after the last axle [s] (``[analysis] free_vibration``).
+    screen : bool
+        Verdicts only (``railbridge fleet --screen``): each train stops at its first passage
+        above the acceleration limit, and no static train deflections or dynamic factors are
+        computed -- the verdicts of every train and bridge are those of the full check,
+        the failing trains' accelerations are the first exceedance found (a lower bound)
+        (:func:`railbridge.checks.design.design_check`'s ``screen``).
     """
 
     trains: tuple[str, ...] = DEFAULT_TRAINS
@@ -84,6 +90,7 @@ class FleetSettings:
     refine_kmh: float | None = 0.5
     dt: float = 0.001
     free_vibration: float = 1.0
+    screen: bool = False
 
     def __post_init__(self):
         object.__setattr__(self, "trains", tuple(self.trains))
@@ -103,6 +110,8 @@ class FleetSettings:
             raise ValueError(f"dt must be > 0 s, got {self.dt}")
         if not (math.isfinite(self.free_vibration) and self.free_vibration >= 0):
             raise ValueError(f"free_vibration must be >= 0 s, got {self.free_vibration}")
+        if not isinstance(self.screen, bool):
+            raise ValueError(f"screen must be True or False, got {self.screen!r}")
 
 
 def bridge_trains(bridge: InventoryBridge, settings: FleetSettings) -> tuple[tuple[str, ...], tuple[str, ...]]:
@@ -161,7 +170,7 @@ def bridge_case(bridge: InventoryBridge, settings: FleetSettings, *, source: str
         raise CaseError(getattr(exc, "detail", str(exc)), key=f"row {bridge.row}", source=source) from None
 
 
-def fleet_digest(case: Case, trains) -> str:
+def fleet_digest(case: Case, trains, screen: bool = False) -> str:
     """Digest of everything that decides a bridge's record: the case's
     :func:`~railbridge.io.case_digest.settings_digest` (bridge, first train, analysis, outputs,
     library versions), its ``[design]`` table, the design trains themselves (a train file's
@@ -170,6 +179,8 @@ def fleet_digest(case: Case, trains) -> str:
 
     data = {"case": settings_digest(case), "design": canonical(case.design), "trains": canonical(list(trains)),
             "format": RECORD_FORMAT}
+    if screen:  # a screened record holds the verdicts only (the full check's digest is unchanged)
+        data["screen"] = True
     return hashlib.sha256(json.dumps(data, sort_keys=True, separators=(",", ":")).encode()).hexdigest()[:16]
 
 
@@ -218,9 +229,11 @@ def _warnings_kept():
         logger.propagate = propagate
 
 
-def check_bridge(case: Case, bridge: InventoryBridge, digest: str, notes: tuple[str, ...] = ()) -> dict:
+def check_bridge(case: Case, bridge: InventoryBridge, digest: str, notes: tuple[str, ...] = (),
+                 screen: bool = False) -> dict:
     """One bridge's record (the task an executor runs): :func:`design_check` of ``case`` in
-    this process, or the reason it could not be checked (``status = "not checked"``)."""
+    this process (``screen``: verdicts only, :attr:`FleetSettings.screen`), or the reason it
+    could not be checked (``status = "not checked"``)."""
     from .checks.design import design_check, design_trains
 
     t0, c0 = time.perf_counter(), time.process_time()
@@ -230,7 +243,7 @@ def check_bridge(case: Case, bridge: InventoryBridge, digest: str, notes: tuple[
     try:
         record["trains"] = [t.name for t in design_trains(case.design, Path("."), bridge=case.bridge)]
         with _warnings_kept() as warned:
-            result = design_check(case)
+            result = design_check(case, screen=screen)
         record["warnings"] += [w for w in dict.fromkeys(warned) if w not in record["warnings"]]
     except CaseError as exc:
         # the keys of the case-file form of the bridge: its E I is the row's EI_Nm2 (I = 1 m^4)
@@ -405,7 +418,7 @@ def plan_fleet(inventory: Inventory, out: str | Path, settings: FleetSettings) -
             cases.append(None), digests.append(None), notes.append(())
             rejected.append(RowError(inventory.source, b.row, b.id, None, exc.detail))
             continue
-        digest = fleet_digest(case, design_trains(case.design, Path("."), bridge=case.bridge))
+        digest = fleet_digest(case, design_trains(case.design, Path("."), bridge=case.bridge), settings.screen)
         cases.append(case), digests.append(digest), notes.append(bridge_trains(b, settings)[1])
         rec = read_record(out, b.id)
         if rec is not None and rec.get("digest") == digest and rec.get("format") == RECORD_FORMAT:
@@ -463,7 +476,7 @@ def run_fleet(plan: FleetPlan, *, executor=None, on_bridge: Callable[[dict], Non
     executor = executor or SerialExecutor()
     bridges = plan.inventory.bridges
     got, failed = dict(plan.reused), {}
-    tasks = [(plan.cases[i], bridges[i], plan.digests[i], plan.notes[i]) for i in plan.todo]
+    tasks = [(plan.cases[i], bridges[i], plan.digests[i], plan.notes[i], plan.settings.screen) for i in plan.todo]
     for k, rec in executor.map_unordered(check_bridge, tasks):
         b = bridges[plan.todo[k]]
         if isinstance(rec, BaseException):
@@ -511,7 +524,10 @@ def counts(records) -> dict[str, int]:
 
 def settings_dict(settings: FleetSettings) -> dict:
     """``settings`` as JSON-ready data (fleet.json)."""
-    return dataclasses.asdict(settings) | {"trains": list(settings.trains)}
+    out = dataclasses.asdict(settings) | {"trains": list(settings.trains)}
+    if not settings.screen:  # said only of a screened fleet
+        out.pop("screen")
+    return out
 
 
 #: Columns of fleet.csv (one row per bridge and train), bridges.csv and rejected.csv.

@@ -239,7 +239,8 @@ def force_rows(runs: list[dict], structure, basis: CheckBasis, f1: float, why: s
 
 
 def train_summary(case, rows_by_speed: dict, deck_points: dict[str, float], structure, grid_point: str, *,
-                  n_grid: int, solver: str, damping_ratio: float, influence=None, deck_forces=None) -> dict:
+                  n_grid: int, solver: str, damping_ratio: float, influence=None, deck_forces=None,
+                  static: bool = True) -> dict:
     """One train's governing values over its speeds: the largest deck acceleration (the
     case's points and the deck grid's row ``grid_point``), per deck output its largest
     deflection and the train's static deflection there, and over the deck outputs the
@@ -261,7 +262,8 @@ def train_summary(case, rows_by_speed: dict, deck_points: dict[str, float], stru
         d = max((r for r in rows if r["point"] == p), key=lambda r: r["max_displacement_m"])
         out["points"][p] = {"max_displacement_m": d["max_displacement_m"], "speed_max_displacement_kmh": d["speed_kmh"],
                             "static_displacement_m": static_train_deflection(structure, x, case.train,
-                                                                             influence=(influence or {}).get(p))}
+                                                                             influence=(influence or {}).get(p))
+                            if static else None}
     model = train_model(case.train_model)
     if model.vehicles and not model.car_bodies:  # per-axle sprung masses
         out["max_sprung_acceleration_ms2"] = max(r["max_sprung_acceleration_ms2"] for r in rows)
@@ -271,6 +273,14 @@ def train_summary(case, rows_by_speed: dict, deck_points: dict[str, float], stru
         out["speed_max_body_acceleration_kmh"] = best["speed_kmh"]
     out["deck_forces"] = deck_force_extremes(deck_forces or {})
     pts = out["points"]
+    if not static:  # (a screened check: no dynamic factors, no static train deflections)
+        top = max(deck_points, key=lambda p: (pts[p]["max_displacement_m"], -deck_points[p]))
+        out.update(max_displacement_m=pts[top]["max_displacement_m"], point_max_displacement=top,
+                   speed_max_displacement_kmh=pts[top]["speed_max_displacement_kmh"], static_displacement_m=None,
+                   phi_dyn=None)
+        speeds = sorted(rows_by_speed)
+        out["envelope"] = _envelope(rows_by_speed, speeds, acc_points, deck_points)
+        return out
     big = max(v["static_displacement_m"] for v in pts.values())
     moving = [p for p in deck_points if pts[p]["static_displacement_m"] > NIL_STATIC * big] or list(deck_points)
     top = max(moving, key=lambda p: (pts[p]["max_displacement_m"], -deck_points[p]))
@@ -279,11 +289,15 @@ def train_summary(case, rows_by_speed: dict, deck_points: dict[str, float], stru
                speed_max_displacement_kmh=pts[top]["speed_max_displacement_kmh"], static_displacement_m=stat,
                phi_dyn=pts[top]["max_displacement_m"] / stat - 1.0 if stat > NIL_STATIC * big and big > 0 else None)
     speeds = sorted(rows_by_speed)
-    out["envelope"] = {
+    out["envelope"] = _envelope(rows_by_speed, speeds, acc_points, deck_points)
+    return out
+
+
+def _envelope(rows_by_speed: dict, speeds, acc_points, deck_points) -> dict:
+    return {
         "speed_kmh": speeds,
         "max_acceleration_ms2": [max(r["max_acceleration_ms2"] for r in rows_by_speed[v] if r["point"] in acc_points)
                                  for v in speeds],
         "max_displacement_m": [max(r["max_displacement_m"] for r in rows_by_speed[v] if r["point"] in deck_points)
                                for v in speeds],
     }
-    return out

@@ -43,7 +43,10 @@ from __future__ import annotations
 import dataclasses
 import datetime as _dt
 import logging
+import math
 from pathlib import Path
+
+import numpy as np
 
 
 from .. import __version__
@@ -53,6 +56,7 @@ from ..fe.structure import build_structure, modal_damping_ratios
 from ..model.bridge import RatioDamping
 from ..model.case import Case
 from ..model.design import DesignSettings
+from ..model.eurocode import ACCELERATION_LIMIT_BALLASTED, ACCELERATION_LIMIT_DIRECT_FASTENING
 from ..model.train import Train
 from ..model.train_models import design_model, train_model
 from .. import guards
@@ -171,10 +175,25 @@ def _grid_row(rows: list[dict]) -> dict:
     return {**top, "point": GRID_POINT, "node": top["point"], "max_displacement_m": 0.0}
 
 
-def _run_train(case: Case, deck_points: dict, structure, settings: DesignSettings, influence=None) -> dict:
+class _Exceeded(Exception):
+    """A screened train's acceleration passed the limit: its verdict is known."""
+
+
+def _run_train(case: Case, deck_points: dict, structure, settings: DesignSettings, influence=None,
+               screen_limit: float | None = None) -> dict:
     """Sweep one train (refined), and its governing values per deck point; the acceleration
     is the largest over the whole deck (:func:`deck_grid`).  ``influence``: point ->
-    :func:`train_influence_line` of ``structure`` (computed here when not given)."""
+    :func:`train_influence_line` of ``structure`` (computed here when not given).
+
+    ``screen_limit`` [m/s^2] (:func:`design_check`'s ``screen``): stop at the first passage
+    whose deck acceleration exceeds it -- the train fails, whatever the other speeds give --
+    and leave out the static train deflections (no verdict rests on them).  The speeds are
+    those of the full check in the same lockstep arithmetic (a passage's maxima do not depend
+    on its companions), so a train that does not stop has the full check's acceleration bit
+    for bit, and one that stops has a passage of the full check above the limit: the verdict
+    is the full check's either way.  The coarse speeds go first where the single-mode DER
+    estimate (:func:`railbridge.single_mode.single_mode_peaks`) puts the largest response, so
+    that a failing train stops after one or two passages."""
     # the check's own deck model (built by design_check with the case's cut-off) where it is the
     # one the method would build -- the modal solver on the bare deck of this mass and damping:
     # built once for every train
@@ -197,20 +216,66 @@ def _run_train(case: Case, deck_points: dict, structure, settings: DesignSetting
             out[m.speed_kmh] = list(m.rows) + ([_grid_row([m.grid])] if m.grid is not None else [])
         return out
 
-    rows_by_speed = rows_of(case.analysis.speeds_kmh)  # a passage's maxima do not depend on its companions
-    if settings.refine_kmh is not None:
-        refine_peaks(rows_by_speed, settings.refine_kmh, rows_of)
+    zeta = float(modal_damping_ratios(prepared.structure.system, prepared.structure.modes)[0])
+    acc_points = {*deck_points, GRID_POINT}
+    if screen_limit is None:
+        rows_by_speed = rows_of(case.analysis.speeds_kmh)  # a passage's maxima do not depend on its companions
+        if settings.refine_kmh is not None:
+            refine_peaks(rows_by_speed, settings.refine_kmh, rows_of)
+        stopped = None
+    else:
+        rows_by_speed, stopped = {}, None
+
+        def screened(speeds) -> dict:
+            got = rows_of(speeds)
+            rows_by_speed.update(got)
+            if any(r["max_acceleration_ms2"] > screen_limit for rs in got.values() for r in rs if r["point"] in acc_points):
+                raise _Exceeded
+            return got
+
+        try:
+            for part in _screening_order(case, prepared, zeta):
+                screened(part)
+            if settings.refine_kmh is not None:
+                refine_peaks(dict(rows_by_speed), settings.refine_kmh, screened)
+        except _Exceeded:
+            stopped = "the first passage above the acceleration limit"
     out = train_summary(case, rows_by_speed, deck_points, structure, GRID_POINT, n_grid=len(grid),
                         solver=prepared.method.describe(prepared), influence=influence, deck_forces=deck_forces,
-                        damping_ratio=float(modal_damping_ratios(prepared.structure.system,
-                                                                 prepared.structure.modes)[0]))
+                        damping_ratio=zeta, static=screen_limit is None)
+    if screen_limit is not None:
+        out["screened"] = {"exact": stopped is None, "stopped_at": stopped}
     if prepared.method.estimate is not None:
         out["estimate"] = prepared.method.estimate
     return out
 
 
+#: Coarse speeds a screened train runs first, ranked by the single-mode estimate.
+SCREEN_FIRST = 2
+
+
+def _screening_order(case: Case, prepared, zeta: float) -> list[list[float]]:
+    """The coarse speeds of a screened train in two parts: the :data:`SCREEN_FIRST` where the
+    DER estimate of the deck's first mode (the longest span as a simple span, f1 of the model)
+    is largest, then the others (the order is only a guess at where the train fails first:
+    every coarse speed runs unless one exceeds the limit)."""
+    from ..single_mode import single_mode_peaks
+
+    speeds = list(case.analysis.speeds_kmh)
+    s = prepared.structure
+    L, f1 = max(case.bridge.spans), float(s.frequencies[0])
+    EI = case.bridge.mass * (2.0 * L * L * f1 / math.pi) ** 2  # the simple span of this f1 and mass
+    try:
+        est = single_mode_peaks(L, EI, case.bridge.mass, min(max(zeta, 1e-4), 0.5), case.train.offsets,
+                                case.train.loads, speeds, "der").acceleration
+        first = [speeds[i] for i in np.argsort(-np.asarray(est), kind="stable")[:SCREEN_FIRST]]
+    except (ValueError, ZeroDivisionError):
+        first = []
+    return [p for p in (sorted(first), [v for v in speeds if v not in first]) if p]
+
+
 def design_check(case: Case, *, base_dir: str | Path = ".", case_file: str | None = None, on_train=None,
-                 executor=None) -> dict:
+                 executor=None, screen: bool = False) -> dict:
     """Run the design check of ``case`` (module docstring); ``on_train(run)`` is called
     after each train, in completion order.  ``executor`` (:mod:`railbridge.executors`;
     default: this process) runs the trains, one task per train and mass estimate.
@@ -269,7 +334,9 @@ def design_check(case: Case, *, base_dir: str | Path = ".", case_file: str | Non
         runs = [None] * len(variants)
         # the influence lines of the static train deflections: the same for every train
         influence = {p: train_influence_line(structure, x) for p, x in deck_points.items()}
-        tasks = [(v, deck_points, structure, s, influence) for _, _, v in variants]
+        limit = (ACCELERATION_LIMIT_BALLASTED if s.track == "ballasted" else ACCELERATION_LIMIT_DIRECT_FASTENING) \
+            if screen else None
+        tasks = [(v, deck_points, structure, s, influence, limit) for _, _, v in variants]
         for i, r in executor.map_unordered(_run_train, tasks):
             if isinstance(r, BaseException):
                 raise r
@@ -283,13 +350,16 @@ def design_check(case: Case, *, base_dir: str | Path = ".", case_file: str | Non
             where=f"{worst['train']} ({worst['mass']} mass) at {worst['point_max_acceleration']}"
             + (f" ({worst['estimate']})" if worst.get("estimate") else "")))
         # the deflection's dynamic factor needs the total (quasi-static + resonant) deflection,
-        # which an estimate does not give: its runs take no part (and none at all: not checked)
-        exact = [r for r in runs if not r.get("estimate")]
+        # which an estimate does not give: its runs take no part (and none at all: not checked);
+        # a screened check has no static train deflections (and its failing trains stopped early)
+        exact = [r for r in runs if not r.get("estimate")] if not screen else []
         # the reference of 6.4.6.5 on the deflection at every output: alpha x (LM71 "+" SW/0)
         ref = dict(zip(deck_points, (s.classification_factor * (max(a, b) if basis.sw0 else a)
-                                     for a, b in point_deflections(structure, deck_points.values()))))
+                                     for a, b in point_deflections(structure, deck_points.values())))) if exact else {}
         row = deflection_factor_row(exact, deck_points, ref, basis, f1) if exact else not_checked(
             "dynamic-factor", "EN 1991-2 6.4.6.5(3)", "dynamic load effect on the deflection vs Φ x LM71", "m",
+            "not checked: the screening gives the verdicts only (railbridge fleet --screen); check the bridge "
+            "without screening for it" if screen else
             f"not checked: the design trains ran by {runs[0]['estimate']}; use solver = \"modal\" or \"fe\"")
         checks += [row] if row is not None else []
         checks += force_rows(runs, structure, basis, f1, no_internal_forces(case, structure))
