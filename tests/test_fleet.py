@@ -353,3 +353,34 @@ def test_example_inventory_is_bundled_valid_and_reproducible(tmp_path, capsys):
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     assert mod.inventory_text(300) == bundled.read_text(encoding="utf-8")  # the committed file is the script's
+
+
+def test_screening_gives_the_verdicts_of_the_full_check(serial, tmp_path):
+    """`--screen`: every train's and bridge's verdict is the full check's; a failing train
+    stops at its first passage above the limit (fewer speeds), a passing one runs every speed
+    of the full check and has its acceleration bit for bit; no dynamic factors."""
+    inv, out, _ = serial
+    scr = tmp_path / "screen"
+    _run(inv, scr, "--screen")
+    full, screened = _rows(out / "fleet.csv"), _rows(scr / "fleet.csv")
+    assert [(r["id"], r["train"], r["verdict"]) for r in screened] == [(r["id"], r["train"], r["verdict"]) for r in full]
+    b_full, b_scr = _rows(out / "bridges.csv"), _rows(scr / "bridges.csv")
+    assert [(r["id"], r["verdict"]) for r in b_scr] == [(r["id"], r["verdict"]) for r in b_full]
+    fails = [(f, s) for f, s in zip(full, screened) if f["verdict"] == "fail"]
+    passes = [(f, s) for f, s in zip(full, screened) if f["verdict"] == "pass"]
+    assert fails and passes
+    for f, s in fails:  # the first exceedance found: above the limit, at most the full maximum
+        assert float(s["acceleration_limit_ms2"]) < float(s["max_acceleration_ms2"]) <= float(f["max_acceleration_ms2"])
+        assert int(s["n_speeds"]) < int(f["n_speeds"])
+    for f, s in passes:
+        assert s["max_acceleration_ms2"] == f["max_acceleration_ms2"] and s["n_speeds"] == f["n_speeds"]
+        assert s["phi_dyn"] == ""
+    assert json.loads((scr / "fleet.json").read_text())["settings"]["screen"] is True
+    assert "screen" not in json.loads((out / "fleet.json").read_text())["settings"]
+    # a screened folder's records are not those of a full check: rerun without --screen recomputes
+    again = tmp_path / "again"
+    import shutil
+
+    shutil.copytree(scr, again)
+    _run(inv, again)
+    assert (again / "fleet.csv").read_bytes() == (out / "fleet.csv").read_bytes()
