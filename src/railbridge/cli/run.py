@@ -55,8 +55,10 @@ def _figure_workers():
 
 def _sweep_into(case, case_path: str, out: str, figures, workers, scheduler) -> int:
     from ..io.sweep_files import SweepWriter
+    from ..solvers.base import warm_up
     from ..sweep import histories_of, pending_batches, sweep
 
+    warm_up()  # start-up: numba's first call, apart from the sweep stage timed from here
     t0 = time.perf_counter()
     prepared = prepare_case(case, case_path)
     s = prepared.structure

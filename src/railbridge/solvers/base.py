@@ -69,7 +69,7 @@ if TYPE_CHECKING:
     from ..model.case import Case
     from ..passage import Passage
 
-__all__ = ["Solver", "Refusal", "Prepared", "RunResult", "PassageMaxima", "SOLVER_KEY", "output_observation",
+__all__ = ["Solver", "Refusal", "Prepared", "RunResult", "PassageMaxima", "SOLVER_KEY", "output_observation", "warm_up",
            "no_internal_forces", "section_plan", "run_result", "grid_top"]
 
 log = logging.getLogger(__name__)
@@ -352,6 +352,19 @@ class Solver:
                 f"{self.warn_steps_per_cutoff}): the peak deck acceleration may be off by up to "
                 f"{self.time_step_error} (benchmarks/timestep_study.py); dt = \"auto\" takes "
                 f"{auto_time_step(fc, self.steps_per_cutoff):g} s"]
+
+
+def warm_up() -> None:
+    """Start numba: import it and make one compiled call (a cached kernel of the filter, which
+    every method runs), so that the typing tables numba builds on its first call -- about
+    0.5 s, once per process, whatever the kernel -- are built at a command's start-up with its
+    imports, and the sweep stage after it is charged only with the kernels a run loads (each
+    from numba's cache when first called, a few ms)."""
+    import numpy as np
+
+    from ..post.filter_kernels import carve
+
+    carve(np.empty(4), 0, 2, 2)
 
 
 def grid_top(rows: list[dict]) -> dict | None:
