@@ -14,12 +14,20 @@ machine), and whether both executors wrote byte-identical fleet.csv files.
 ``--sample K`` checks only the first K bridges (their mix of spans, speeds and decisions is
 that of the whole inventory: every bridge is drawn independently) and extrapolates.
 
-Run: ``python benchmarks/bench_fleet.py [--n 1000] [--sample K] [--executor both|processes|dask]``.
+``--screen`` times ``railbridge fleet --screen`` (the verdicts only) on local processes instead;
+with ``--verify`` the full check runs on the same bridges too, and every bridge's verdict
+(``bridges.csv``) and every train's (``fleet.csv``) is compared: the exit status is 1 if one
+differs.
+
+Run: ``python benchmarks/bench_fleet.py [--n 1000] [--sample K] [--executor both|processes|dask]
+[--screen [--verify]]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
+import io
 import shutil
 import sys
 import tempfile
@@ -59,7 +67,48 @@ def _timed(inventory, out: Path, settings, executor, label: str) -> dict:
     dynamic = sum(1 for rec in outcome.records if rec.get("result") and rec["result"]["runs"])
     return {"label": label, "wall": wall, "bridges": len(outcome.records), "dynamic": dynamic, "passages": passages,
             "cpu": sum(rec.get("cpu_seconds", rec["seconds"]) for rec in outcome.records), "solver": _solver(outcome.records),
-            "csv": (out / "fleet.csv").read_bytes()}
+            "csv": (out / "fleet.csv").read_bytes(), "bridges_csv": (out / "bridges.csv").read_bytes()}
+
+
+def _verdicts(data: bytes, *key) -> list[tuple]:
+    return [tuple(r[k] for k in (*key, "verdict")) for r in csv.DictReader(io.StringIO(data.decode()))]
+
+
+def _screen(inventory, root: Path, args, n: int) -> int:
+    """``--screen``: the screened fleet timed on local processes; ``--verify``: against the full
+    check on the same bridges, verdict by verdict."""
+    settings = FleetSettings(tuple(args.trains.split(",")), screen=True)
+    ex = ProcessExecutor(args.workers) if args.workers > 1 else SerialExecutor()
+    list(ex.map_unordered(_start, [(i,) for i in range(args.workers)]))
+    try:
+        scr = _timed(inventory, root / "screen", settings, ex, f"screened, {args.workers} local processes")
+        full = _timed(inventory, root / "full", FleetSettings(settings.trains), ex,
+                      f"full check, {args.workers} local processes") if args.verify else None
+    finally:
+        ex.close()
+    print(f"fleet --screen: {scr['bridges']} of {n} bridges x ({args.trains}); {scr['dynamic']} need a dynamic analysis, "
+          f"{scr['passages']} passages run")
+    for r in [scr] + ([full] if full else []):
+        est = r["wall"] * n / r["bridges"] / 60.0
+        print(f"  {r['label']:<36} wall {r['wall']:8.1f} s, CPU {r['cpu']:8.1f} s, {r['passages']:>7} passages; "
+              f"{n} bridges: {est:.1f} min at this rate, {r['cpu'] * n / r['bridges'] / args.workers / 60:.1f} min on "
+              f"{args.workers} idle cores (CPU / cores)")
+    goal = scr["cpu"] * n / scr["bridges"] / args.workers
+    print(f"  goal: {n} bridges under 600 s on {args.workers} cores -> {'met' if goal < 600 else 'NOT met'} ({goal:.0f} s "
+          "of CPU per core)")
+    if full is None:
+        return 0
+    b_full, b_scr = _verdicts(full["bridges_csv"], "id"), _verdicts(scr["bridges_csv"], "id")
+    t_full, t_scr = _verdicts(full["csv"], "id", "train"), _verdicts(scr["csv"], "id", "train")
+    bad_b = [(x, y) for x, y in zip(b_full, b_scr) if x != y] + ([("rows", len(b_full), len(b_scr))]
+                                                                  if len(b_full) != len(b_scr) else [])
+    bad_t = [(x, y) for x, y in zip(t_full, t_scr) if x != y] + ([("rows", len(t_full), len(t_scr))]
+                                                                  if len(t_full) != len(t_scr) else [])
+    print(f"  verdicts against the full check: bridges {len(b_full) - len(bad_b)} of {len(b_full)} identical, trains "
+          f"{len(t_full) - len(bad_t)} of {len(t_full)} identical; full / screened CPU {full['cpu'] / scr['cpu']:.2f}")
+    for x in (bad_b + bad_t)[:10]:
+        print(f"    differs: {x}")
+    return 1 if bad_b or bad_t else 0
 
 
 def main(argv=None):
@@ -69,6 +118,8 @@ def main(argv=None):
     p.add_argument("--workers", type=int, default=default_workers(), help="processes / Dask workers (default: all cores)")
     p.add_argument("--executor", choices=("both", "processes", "dask"), default="both")
     p.add_argument("--trains", default=",".join(DEFAULT_TRAINS), help="comma-separated design trains (default HSLM,ICE2)")
+    p.add_argument("--screen", action="store_true", help="time railbridge fleet --screen (verdicts only) instead")
+    p.add_argument("--verify", action="store_true", help="with --screen: run the full check too, compare the verdicts")
     args = p.parse_args(argv)
 
     root = Path(tempfile.mkdtemp(prefix="bench-fleet-"))
@@ -81,6 +132,10 @@ def main(argv=None):
     warm = read_inventory(path)
     warm = type(warm)(warm.source, warm.columns, warm.bridges[:2], ())
     run_fleet(plan_fleet(warm, root / "warm", settings), executor=SerialExecutor())
+    if args.screen:
+        rc = _screen(inventory, root, args, args.n)
+        shutil.rmtree(root, ignore_errors=True)
+        return rc
 
     results = []
     if args.executor in ("both", "processes"):
