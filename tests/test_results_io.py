@@ -12,7 +12,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import xarray as xr
 
 from conftest import example_text
 from railbridge.io.case_file import load_case

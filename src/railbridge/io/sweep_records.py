@@ -28,6 +28,7 @@ import dataclasses
 import json
 import logging
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -146,7 +147,7 @@ def batch_number(runs_dir: Path) -> int:
 _ARRAYS = ("displacement", "acceleration", "acceleration_raw")
 
 
-def write_batch(runs_dir: Path, number: int, digest: str, records: list[dict], runs: list[RunResult] = ()) -> None:
+def write_batch(runs_dir: Path, number: int, digest: str, records: list[dict], runs: Sequence[RunResult] = ()) -> None:
     """Write ``records`` as ``records-NNNN.json``; before it, ``runs`` (their histories) as
     ``histories-NNNN.npz``: every run's arrays stacked along time, with the row where each
     starts, so that reading them back gives each run's arrays bit for bit."""
@@ -322,15 +323,15 @@ def earlier_runs(out: Path, digest: str, speeds_kmh, prepared=None) -> tuple[dic
     by_file: dict[Path, dict[float, dict]] = {}
     for v, (path, record) in latest.items():
         by_file.setdefault(path, {})[v] = record
-    for path, records in by_file.items():
-        runs = {}
+    for path, in_file in by_file.items():
+        runs: dict[float, RunResult] = {}
         npz = path.with_name(path.name.replace("records-", "histories-").replace(".json", ".npz"))
         if npz.exists() and prepared is not None:
             try:
-                runs = _npz_runs(npz, records, prepared)
+                runs = _npz_runs(npz, in_file, prepared)
             except (OSError, ValueError, KeyError, IndexError) as exc:
                 log.warning("%s: unreadable (%s); the histories of its speeds are computed again", npz, exc)
-        for v, record in records.items():
+        for v, record in in_file.items():
             offer_record(record, npz if v in runs else path, runs.get(v))
     # earlier versions: one record (and one histories file) per speed
     for rec_path in sorted(runs_dir.glob("v*.json")) if runs_dir.is_dir() else []:

@@ -74,7 +74,7 @@ def _worker(tasks, writer, lock, siblings: int) -> None:
         for _ in range(siblings + 1):
             send(("failed", None, f"{type(exc).__name__}: {exc}"))
         return
-    children = []
+    children: list[int] = []
     for _ in range(siblings):
         pid = os.fork()
         if pid == 0:
