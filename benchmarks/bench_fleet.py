@@ -102,10 +102,13 @@ def _screen(inventory, root: Path, args, n: int) -> int:
     t_full, t_scr = _verdicts(full["csv"], "id", "train"), _verdicts(scr["csv"], "id", "train")
     bad_b = [(x, y) for x, y in zip(b_full, b_scr) if x != y] + ([("rows", len(b_full), len(b_scr))]
                                                                   if len(b_full) != len(b_scr) else [])
-    bad_t = [(x, y) for x, y in zip(t_full, t_scr) if x != y] + ([("rows", len(t_full), len(t_scr))]
-                                                                  if len(t_full) != len(t_scr) else [])
-    print(f"  verdicts against the full check: bridges {len(b_full) - len(bad_b)} of {len(b_full)} identical, trains "
-          f"{len(t_full) - len(bad_t)} of {len(t_full)} identical; full / screened CPU {full['cpu'] / scr['cpu']:.2f}")
+    # the trains a screening ran (it leaves out those after the one that failed a bridge)
+    ran = [(x, y) for x, y in zip(t_full, t_scr) if not y[-1].startswith("not run")]
+    bad_t = [(x, y) for x, y in ran if x != y] + ([("rows", len(t_full), len(t_scr))]
+                                                   if len(t_full) != len(t_scr) else [])
+    print(f"  verdicts against the full check: bridges {len(b_full) - len(bad_b)} of {len(b_full)} identical; trains "
+          f"run {len(ran) - len(bad_t)} of {len(ran)} identical ({len(t_full) - len(ran)} not run: after the train that "
+          f"failed their bridge); full / screened CPU {full['cpu'] / scr['cpu']:.2f}")
     for x in (bad_b + bad_t)[:10]:
         print(f"    differs: {x}")
     return 1 if bad_b or bad_t else 0

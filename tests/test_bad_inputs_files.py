@@ -213,16 +213,17 @@ def test_sweep_into_a_folder_with_corrupt_results_recomputes(workspace, earlier,
 def test_full_disk_names_the_file(workspace, monkeypatch):  # noqa: F811
     """A write that fails for want of space (the OS error of write() names no file) is an
     error naming the file being written and the remedy, exit 2, no traceback."""
-    import xarray as xr
+    import scipy.io
 
-    def full(self, *args, **kwargs):
+    def full(*args, **kwargs):
         raise OSError(errno.ENOSPC, "No space left on device")
 
-    monkeypatch.setattr(xr.Dataset, "to_netcdf", full)
+    # histories.nc is written by scipy.io's netCDF writer (railbridge.io.histories_file)
+    monkeypatch.setattr(scipy.io, "netcdf_file", full)
     monkeypatch.chdir(workspace)
     rc, out, err = _call(["sweep", "case.toml", "--out", "res", "--no-plots", "--workers", "1"])
     assert rc == 2 and "Traceback" not in err
-    assert re.search(r"res/runs/v0250\.000\.nc: No space left on device \(the disk or quota is full", err), err
+    assert re.search(r"res/histories\.nc: No space left on device \(the disk or quota is full", err), err
     assert not list((workspace / "res").rglob("*.part")), "a temporary file was left behind"
 
 
@@ -233,7 +234,7 @@ def test_study_stops_on_a_full_disk(workspace, monkeypatch):  # noqa: F811
 
     calls = []
 
-    def full(sc, out, tolerance):
+    def full(sc, out, tolerance, spectrum_kmh=None):
         calls.append(sc.id)
         raise OSError(errno.ENOSPC, "No space left on device", str(out / "histories.nc"))
 

@@ -356,25 +356,33 @@ def test_example_inventory_is_bundled_valid_and_reproducible(tmp_path, capsys):
 
 
 def test_screening_gives_the_verdicts_of_the_full_check(serial, tmp_path):
-    """`--screen`: every train's and bridge's verdict is the full check's; a failing train
-    stops at its first passage above the limit (fewer speeds), a passing one runs every speed
-    of the full check and has its acceleration bit for bit; no dynamic factors."""
+    """`--screen`: every bridge's verdict is the full check's; the trains run (the likeliest
+    to fail first) until one fails, and each train run has the full check's verdict: a failing
+    one stops at its first passage above the limit (fewer speeds), a passing one runs every
+    speed of the full check and has its acceleration bit for bit; the trains after the one that
+    fails a bridge are not run; no dynamic factors."""
     inv, out, _ = serial
     scr = tmp_path / "screen"
     _run(inv, scr, "--screen")
-    full, screened = _rows(out / "fleet.csv"), _rows(scr / "fleet.csv")
-    assert [(r["id"], r["train"], r["verdict"]) for r in screened] == [(r["id"], r["train"], r["verdict"]) for r in full]
     b_full, b_scr = _rows(out / "bridges.csv"), _rows(scr / "bridges.csv")
     assert [(r["id"], r["verdict"]) for r in b_scr] == [(r["id"], r["verdict"]) for r in b_full]
-    fails = [(f, s) for f, s in zip(full, screened) if f["verdict"] == "fail"]
-    passes = [(f, s) for f, s in zip(full, screened) if f["verdict"] == "pass"]
-    assert fails and passes
+    full, screened = _rows(out / "fleet.csv"), _rows(scr / "fleet.csv")
+    assert [(r["id"], r["train"]) for r in screened] == [(r["id"], r["train"]) for r in full]
+    ran = [(f, s) for f, s in zip(full, screened) if not s["verdict"].startswith("not run")]
+    skipped = [(f, s) for f, s in zip(full, screened) if s["verdict"].startswith("not run")]
+    assert all(f["verdict"] == s["verdict"] for f, s in ran)
+    fails = [(f, s) for f, s in ran if f["verdict"] == "fail"]
+    passes = [(f, s) for f, s in ran if f["verdict"] == "pass"]
+    assert fails and passes and skipped
     for f, s in fails:  # the first exceedance found: above the limit, at most the full maximum
         assert float(s["acceleration_limit_ms2"]) < float(s["max_acceleration_ms2"]) <= float(f["max_acceleration_ms2"])
         assert int(s["n_speeds"]) < int(f["n_speeds"])
     for f, s in passes:
         assert s["max_acceleration_ms2"] == f["max_acceleration_ms2"] and s["n_speeds"] == f["n_speeds"]
         assert s["phi_dyn"] == ""
+    for f, s in skipped:  # only on failing bridges, after the train that failed them
+        assert next(b for b in b_full if b["id"] == s["id"])["verdict"] == "fail"
+        assert s["max_acceleration_ms2"] == "" and "fails on" in s["verdict"]
     assert json.loads((scr / "fleet.json").read_text())["settings"]["screen"] is True
     assert "screen" not in json.loads((out / "fleet.json").read_text())["settings"]
     # a screened folder's records are not those of a full check: rerun without --screen recomputes
@@ -384,3 +392,27 @@ def test_screening_gives_the_verdicts_of_the_full_check(serial, tmp_path):
     shutil.copytree(scr, again)
     _run(inv, again)
     assert (again / "fleet.csv").read_bytes() == (out / "fleet.csv").read_bytes()
+
+
+def test_screening_of_a_bridge_a_static_check_fails_runs_no_train(tmp_path):
+    """A bridge whose L/600 deflection check fails: the screening runs no train (the bridge
+    fails whatever they give), says so on each train's row and in the acceleration row, and
+    gives the full check's bridge verdict and deflection check."""
+    # 12 m, EI 1e9 N m^2: LM71 x Phi sags about 0.1 m, five times L/600 (the check does not
+    # refuse it: far below span/10), f1 3.2 Hz at 250 km/h: a dynamic analysis is required
+    inv = _inventory(tmp_path, ["S1,12,1e9,12000,0.02,,direct-fastening,250,"])
+    full, scr = tmp_path / "full", tmp_path / "screen"
+    _run(inv, full, "--workers", "1")
+    _run(inv, scr, "--workers", "1", "--screen")
+    (bf,), (bs,) = _rows(full / "bridges.csv"), _rows(scr / "bridges.csv")
+    assert bf["verdict"] == bs["verdict"] == "fail"
+    assert float(bs["deflection_utilisation"]) > 1.0 and bs["deflection_utilisation"] == bf["deflection_utilisation"]
+    assert bs["acceleration_utilisation"] == "" and bs["governing_train"] == ""
+    rows = _rows(scr / "fleet.csv")
+    assert [r["train"] for r in rows] == ["HSLM-A1", "HSLM-A2"]
+    assert all(r["verdict"] == "not run: the bridge fails on EN 1990 A2.4.4.2.3 (vertical deflection, LM71 × Φ)"
+               and r["max_acceleration_ms2"] == "" for r in rows)
+    rec = json.loads(next((scr / "bridges").glob("*.json")).read_text(encoding="utf-8"))
+    acc = next(c for c in rec["result"]["checks"] if c["id"] == "deck-acceleration")
+    assert acc["status"] == "not checked" and "fails on EN 1990 A2.4.4.2.3" in acc["note"]
+    assert rec["result"]["runs"] == [] and rec["result"]["screened"]["not_run"] == ["HSLM-A1", "HSLM-A2"]

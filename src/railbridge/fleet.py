@@ -78,11 +78,13 @@ class FleetSettings:
     free_vibration : float
         Time after the last axle [s] (``[analysis] free_vibration``).
     screen : bool
-        Verdicts only (``railbridge fleet --screen``): each train stops at its first passage
-        above the acceleration limit, and no static train deflections or dynamic factors are
-        computed -- the verdicts of every train and bridge are those of the full check,
-        the failing trains' accelerations are the first exceedance found (a lower bound)
-        (:func:`railbridge.checks.design.design_check`'s ``screen``).
+        The verdicts only (``railbridge fleet --screen``;
+        :func:`railbridge.checks.design.design_check`'s ``screen``): the trains run the
+        likeliest to fail first, each stopped at its first passage above the acceleration
+        limit, until one fails (the bridge fails: the trains after it are not run); no static
+        train deflections or dynamic factors.  Every bridge's verdict, and that of every train
+        run, is the full check's; a failing train's acceleration is the first exceedance found
+        (a lower bound).
     """
 
     trains: tuple[str, ...] = DEFAULT_TRAINS
@@ -286,11 +288,13 @@ def train_rows(record: dict) -> list[dict]:
     track = record["inventory"]["track"]
     runs = {r["train"]: r for r in res["runs"]}
     dyn = "required" if res["decision"]["required"] else "not required"
+    screened = res.get("screened") or {}
     rows = []
     for name in record["trains"]:
         r = runs.get(name)
         row = {"id": record["id"], "train": name, "max_acceleration_ms2": None, "speed_kmh": None, "utilisation": None,
-               "verdict": NO_DYNAMIC, "acceleration_limit_ms2": _limit(track), "dynamic_analysis": dyn,
+               "verdict": f"not run: the bridge fails on {screened['decided_by']}" if name in screened.get("not_run", ())
+               else NO_DYNAMIC, "acceleration_limit_ms2": _limit(track), "dynamic_analysis": dyn,
                "point_max_acceleration": None, "x_max_acceleration_m": None, "max_displacement_m": None,
                "speed_max_displacement_kmh": None, "phi_dyn": None, "damping_ratio": None, "n_speeds": None,
                "model": None, "solver": None}

@@ -175,6 +175,17 @@ def _grid_row(rows: list[dict]) -> dict:
     return {**top, "point": GRID_POINT, "node": top["point"], "max_displacement_m": 0.0}
 
 
+def _train_setup(case: Case, structure):
+    """``(case, prepared, grid)`` of one train of the check: the method's set-up (with its
+    guards and refusals) and the deck grid added to the outputs."""
+    # the check's own deck model (built by design_check with the case's cut-off) where it is the
+    # one the method would build -- the modal solver on the bare deck of this mass and damping:
+    # built once for every train
+    shared = structure is not None and case.analysis.solver == "modal" and structure.track is None \
+        and case.track is None and structure.bridge == case.bridge
+    return _with_deck_grid(case, prepare(case, structure if shared else None))
+
+
 class _Exceeded(Exception):
     """A screened train's acceleration passed the limit: its verdict is known."""
 
@@ -194,12 +205,7 @@ def _run_train(case: Case, deck_points: dict, structure, settings: DesignSetting
     is the full check's either way.  The coarse speeds go first where the single-mode DER
     estimate (:func:`railbridge.single_mode.single_mode_peaks`) puts the largest response, so
     that a failing train stops after one or two passages."""
-    # the check's own deck model (built by design_check with the case's cut-off) where it is the
-    # one the method would build -- the modal solver on the bare deck of this mass and damping:
-    # built once for every train
-    shared = structure is not None and case.analysis.solver == "modal" and structure.track is None \
-        and case.track is None and structure.bridge == case.bridge
-    case, prepared, grid = _with_deck_grid(case, prepare(case, structure if shared else None))
+    case, prepared, grid = _train_setup(case, structure)
     n_full = len(case.outputs) - len(grid)
     deck_forces = {}
 
@@ -254,23 +260,40 @@ def _run_train(case: Case, deck_points: dict, structure, settings: DesignSetting
 SCREEN_FIRST = 2
 
 
+def _der_estimates(case: Case, structure, speeds, zeta: float | None = None) -> np.ndarray:
+    """The single-mode DER estimate of the deck acceleration [m/s^2] of ``case``'s train at
+    ``speeds`` [km/h]: the longest span as a simple span of the model's f1 and mass, the
+    model's first-mode damping (a guess at where trains fail, which orders the screening's
+    passages and decides nothing); zeros where the estimate does not apply."""
+    from ..single_mode import single_mode_peaks
+
+    L, f1, m = max(case.bridge.spans), float(structure.frequencies[0]), case.bridge.mass
+    EI = m * (2.0 * L * L * f1 / math.pi) ** 2  # the simple span of this f1 and mass
+    if zeta is None:
+        zeta = float(modal_damping_ratios(structure.system, structure.modes)[0])
+    try:
+        return np.asarray(single_mode_peaks(L, EI, m, min(max(zeta, 1e-4), 0.5), case.train.offsets, case.train.loads,
+                                            list(speeds), "der").acceleration, dtype=float)
+    except (ValueError, ZeroDivisionError):
+        return np.zeros(len(speeds))
+
+
+def _screening_trains(variants, structure) -> list[int]:
+    """The screening's order of the design trains: by their largest DER estimate over their
+    coarse speeds, the largest first (stable: design order for equal ones)."""
+    zeta = float(modal_damping_ratios(structure.system, structure.modes)[0])
+    top = [float(_der_estimates(v, structure, v.analysis.speeds_kmh, zeta).max(initial=0.0)) for _, _, v in variants]
+    return sorted(range(len(variants)), key=lambda i: -top[i])
+
+
 def _screening_order(case: Case, prepared, zeta: float) -> list[list[float]]:
     """The coarse speeds of a screened train in two parts: the :data:`SCREEN_FIRST` where the
     DER estimate of the deck's first mode (the longest span as a simple span, f1 of the model)
     is largest, then the others (the order is only a guess at where the train fails first:
     every coarse speed runs unless one exceeds the limit)."""
-    from ..single_mode import single_mode_peaks
-
     speeds = list(case.analysis.speeds_kmh)
-    s = prepared.structure
-    L, f1 = max(case.bridge.spans), float(s.frequencies[0])
-    EI = case.bridge.mass * (2.0 * L * L * f1 / math.pi) ** 2  # the simple span of this f1 and mass
-    try:
-        est = single_mode_peaks(L, EI, case.bridge.mass, min(max(zeta, 1e-4), 0.5), case.train.offsets,
-                                case.train.loads, speeds, "der").acceleration
-        first = [speeds[i] for i in np.argsort(-np.asarray(est), kind="stable")[:SCREEN_FIRST]]
-    except (ValueError, ZeroDivisionError):
-        first = []
+    est = _der_estimates(case, prepared.structure, speeds, zeta)
+    first = [speeds[i] for i in np.argsort(-est, kind="stable")[:SCREEN_FIRST]] if est.any() else []
     return [p for p in (sorted(first), [v for v in speeds if v not in first]) if p]
 
 
@@ -307,6 +330,7 @@ def design_check(case: Case, *, base_dir: str | Path = ".", case_file: str | Non
             f"to the embankment, EN 1991-2 6.5.4.5.2(3)) the check does not assess. Run the dynamic analysis "
             f"(railbridge sweep, solver \"fe\" or \"modal\") and check the overhang ends separately, or give "
             f"overhangs = [0, 0]", key="bridge.overhangs", source=case_file)
+    screened = None  # what a screening left out (the trains after the one that failed)
     continuous = len(bridge.spans) > 1
     if continuous and s.successive_spans is not None:
         raise CaseError(
@@ -332,23 +356,51 @@ def design_check(case: Case, *, base_dir: str | Path = ".", case_file: str | Non
         variants = [(train, label, _variant(case, train, mass, s)) for train in trains for label, mass in masses]
         executor = executor or SerialExecutor()
         runs = [None] * len(variants)
-        # the influence lines of the static train deflections: the same for every train
-        influence = {p: train_influence_line(structure, x) for p, x in deck_points.items()}
-        limit = (ACCELERATION_LIMIT_BALLASTED if s.track == "ballasted" else ACCELERATION_LIMIT_DIRECT_FASTENING) \
-            if screen else None
-        tasks = [(v, deck_points, structure, s, influence, limit) for _, _, v in variants]
-        for i, r in executor.map_unordered(_run_train, tasks):
-            if isinstance(r, BaseException):
-                raise r
-            r["mass"] = variants[i][1]
-            runs[i] = r  # in train order, whatever order they finish in
-            if on_train is not None:
-                on_train(r)
-        worst = max(runs, key=lambda r: r["max_acceleration_ms2"])
-        checks.insert(0, acceleration_check(
-            worst["max_acceleration_ms2"], ballasted=s.track == "ballasted", speed_kmh=worst["speed_max_acceleration_kmh"],
-            where=f"{worst['train']} ({worst['mass']} mass) at {worst['point_max_acceleration']}"
-            + (f" ({worst['estimate']})" if worst.get("estimate") else "")))
+        if screen:
+            # the trains one after another, the likeliest to fail first, until one fails: the
+            # bridge fails then, whatever the others give (they are not run); none when a static
+            # check fails it already
+            limit = ACCELERATION_LIMIT_BALLASTED if s.track == "ballasted" else ACCELERATION_LIMIT_DIRECT_FASTENING
+            static_fail = next((c for c in checks if c.status == "fail"), None)
+            if static_fail is not None:  # the set-ups all the same: the check's refusals are the full check's
+                for _, _, v in variants:
+                    _train_setup(v, structure)
+            for i in _screening_trains(variants, structure) if static_fail is None else ():
+                r = _run_train(variants[i][2], deck_points, structure, s, None, limit)
+                r["mass"] = variants[i][1]
+                runs[i] = r
+                if on_train is not None:
+                    on_train(r)
+                if not r["screened"]["exact"]:
+                    break
+            failed = next((r for r in runs if r is not None and not r["screened"]["exact"]), None)
+            screened = {"not_run": [t.name if len(masses) == 1 else f"{t.name} ({label} mass)"
+                                    for (t, label, _), r in zip(variants, runs) if r is None],
+                        "decided_by": failed["train"] if failed is not None else
+                        None if static_fail is None else f"{static_fail.clause} ({static_fail.quantity})"}
+            runs = [r for r in runs if r is not None]
+        else:
+            # the influence lines of the static train deflections: the same for every train
+            influence = {p: train_influence_line(structure, x) for p, x in deck_points.items()}
+            tasks = [(v, deck_points, structure, s, influence) for _, _, v in variants]
+            for i, r in executor.map_unordered(_run_train, tasks):
+                if isinstance(r, BaseException):
+                    raise r
+                r["mass"] = variants[i][1]
+                runs[i] = r  # in train order, whatever order they finish in
+                if on_train is not None:
+                    on_train(r)
+        if runs:
+            worst = max(runs, key=lambda r: r["max_acceleration_ms2"])
+            checks.insert(0, acceleration_check(
+                worst["max_acceleration_ms2"], ballasted=s.track == "ballasted",
+                speed_kmh=worst["speed_max_acceleration_kmh"],
+                where=f"{worst['train']} ({worst['mass']} mass) at {worst['point_max_acceleration']}"
+                + (f" ({worst['estimate']})" if worst.get("estimate") else "")))
+        else:  # a screening whose static check failed the bridge
+            checks.insert(0, not_checked("deck-acceleration", "EN 1990 A2.4.4.2.1", "peak deck acceleration", "m/s^2",
+                                         f"not checked: the bridge fails on {screened['decided_by']} already, and the "
+                                         "screening gives the verdicts only (railbridge fleet --screen)"))
         # the deflection's dynamic factor needs the total (quasi-static + resonant) deflection,
         # which an estimate does not give: its runs take no part (and none at all: not checked);
         # a screened check has no static train deflections (and its failing trains stopped early)
@@ -414,4 +466,5 @@ def design_check(case: Case, *, base_dir: str | Path = ".", case_file: str | Non
         "checks": [c.as_dict() for c in checks],
         "passed": all(c.status != "fail" for c in checks),
         "envelopes": envelopes,
+        **({"screened": screened} if screen and screened is not None else {}),
     }

@@ -50,7 +50,7 @@ def cmd_fleet(args) -> int:
     print(f"{inventory.source}: {len(inventory.bridges)} bridge(s), {len(inventory.rejected)} row(s) rejected; trains "
           f"{', '.join(Path(t).name for t in trains)}, 40 m/s to 1.2 x the line speed every {args.step_kmh:g} km/h, "
           f"peaks refined to {args.refine_kmh:g} km/h"
-          + ("; screening: verdicts only, each train stopped at its first exceedance" if args.screen else ""))
+          + ("; screening: verdicts only, each bridge stopped at its first failing train" if args.screen else ""))
     if plan.reused or plan.discarded:
         print(f"  resuming: {len(plan.reused)} bridge(s) finished before in {args.out}, {len(plan.todo)} to check"
               + (f" ({plan.discarded} computed with other settings)" if plan.discarded else ""))

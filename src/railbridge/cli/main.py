@@ -115,9 +115,9 @@ def build_parser() -> argparse.ArgumentParser:
     fl.add_argument("--workers", type=workers, help="local worker processes (default: all cores; 1: this process)")
     fl.add_argument("--scheduler", help="address of a Dask distributed scheduler (tcp://host:port) to run the "
                     "bridges on")
-    fl.add_argument("--screen", action="store_true", help="verdicts only: each train stops at its first passage above "
-                    "the acceleration limit (the verdicts of the full check; failing trains' accelerations are "
-                    "lower bounds, no dynamic factors)")
+    fl.add_argument("--screen", action="store_true", help="verdicts only: the trains run the likeliest to fail first, "
+                    "each stopped at its first passage above the acceleration limit, until one fails the bridge "
+                    "(the full check's verdicts; failing trains' accelerations are lower bounds; no dynamic factors)")
     fl.set_defaults(func=fleet.cmd_fleet)
 
     rp = command("report", "HTML report of a study's output folder")

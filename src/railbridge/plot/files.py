@@ -55,7 +55,12 @@ def write_figures(out: str | Path) -> list[Path]:
         The PNG files written into ``out/figures``.
     """
     folder = FigureFolder(out)
-    return [p for t in figure_tasks(out) if (p := draw_figure(folder, t)) is not None]
+    tasks = figure_tasks(out)
+    # every file read before the first figure is drawn: a broken one is an error with nothing written
+    folder.summary, folder.env  # noqa: B018
+    if (folder.out / "histories.nc").exists():
+        folder.histories  # noqa: B018
+    return [p for t in tasks if (p := draw_figure(folder, t)) is not None]
 
 
 class FigureFolder:
