@@ -223,17 +223,17 @@ def test_huge_free_vibration_needs_force(monkeypatch):
 
 
 def test_histories_beyond_memory_are_refused(monkeypatch):
-    from railbridge import guards
+    from railbridge import resource_guards
 
     monkeypatch.delenv("RAILBRIDGE_FORCE", raising=False)
-    monkeypatch.setattr(guards, "available_memory", lambda: 1 << 20)  # 1 MiB
+    monkeypatch.setattr(resource_guards, "available_memory", lambda: 1 << 20)  # 1 MiB
     refused("analysis.dt", "GiB", "--force", analysis={"speeds_kmh": [140.0, 200.0]})
 
 
 def test_force_lifts_the_resource_limits(monkeypatch):
-    from railbridge import guards
+    from railbridge import resource_guards
 
-    monkeypatch.setattr(guards, "available_memory", lambda: 1 << 20)
+    monkeypatch.setattr(resource_guards, "available_memory", lambda: 1 << 20)
     assert prepare(case(), force=True).warnings == ()
     monkeypatch.setenv("RAILBRIDGE_FORCE", "1")
     assert prepare(case()).warnings == ()

@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from railbridge import guards
+from railbridge import guards, resource_guards
 from railbridge.errors import CaseError
 from railbridge.io.case_file import parse_case
 from railbridge.model.irregularity import CosineIrregularity, PointsIrregularity, RandomIrregularity
@@ -60,7 +60,7 @@ def test_huge_E_and_mass_name_themselves():
 
 def test_unit_checks_are_not_lifted_by_force():
     with pytest.raises(CaseError) as exc:
-        guards.check_resources(case(bridge={"spans": [1e7]}, output=[{"name": "m", "x": 5e6}]), force=True)
+        resource_guards.check_resources(case(bridge={"spans": [1e7]}, output=[{"name": "m", "x": 5e6}]), force=True)
     assert exc.value.key == "bridge.spans"
 
 

@@ -55,7 +55,7 @@ from ..model.case import Case
 from ..model.design import DesignSettings
 from ..model.train import Train
 from ..model.train_models import design_model, train_model
-from .. import guards
+from .. import resource_guards
 from ..model.analysis import OutputPoint
 from ..model.limits import force_requested
 from ..solve import maxima, no_internal_forces, prepare
@@ -157,7 +157,7 @@ def _with_deck_grid(case: Case, prepared):
     case = prepared.case
     grid = deck_grid(prepared.structure, [o.x for o in case.outputs if o.layer == "deck"])
     case = dataclasses.replace(case, outputs=case.outputs + tuple(OutputPoint(n, x) for n, x in grid.items()))
-    guards.check_resources(case, force=force_requested(None))  # the histories grow with the points
+    resource_guards.check_resources(case, force=force_requested(None))  # the histories grow with the points
     obs = output_observation(prepared.structure, case.outputs)
     return case, dataclasses.replace(prepared, case=case, observation=obs), grid
 

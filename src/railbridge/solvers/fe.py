@@ -76,7 +76,7 @@ class FESolver(Solver):
             When ``case.analysis.dt`` exceeds the stability limit of a conditionally stable
             integrator on this structure.
         """
-        from .. import guards
+        from .. import guards, resource_guards
         from ..fe.structure import build_structure
         from ..integrate import check_step, make_integrator
         from ..interaction.entry import entry_correction
@@ -92,7 +92,7 @@ class FESolver(Solver):
             track = replace(track, rail_element_length=track.support.d_s / 2)
 
         def build():
-            guards.check_model_size(case, track, force=forced)
+            resource_guards.check_model_size(case, track, force=forced)
             return build_structure(case.bridge, track, cutoff_hz=case.analysis.cutoff_frequency)
 
         case, structure = self.model_and_step(case, structure, build)
@@ -101,7 +101,7 @@ class FESolver(Solver):
         notes += guards.train_warnings(case)
         notes += guards.passage_warnings(case)
         guards.check_running_surface(case)
-        guards.check_resources(case, force=forced)  # before anything is built: cheap closed forms
+        resource_guards.check_resources(case, force=forced)  # before anything is built: cheap closed forms
         if structure is None:
             structure = build()
         integrator = make_integrator(a.integrator, a.integrator_parameters)

@@ -78,7 +78,7 @@ class ModalSolver(Solver):
     def prepare(self, case: Case, structure: Structure | None = None, *, force: bool | None = None) -> Prepared:
         """The modes of the deck (:func:`railbridge.modal.basis.modal_basis`), after the same
         guards as the time integration (resources, time step, unit slips)."""
-        from .. import guards
+        from .. import guards, resource_guards
         from ..fe.structure import build_structure
         from ..modal.basis import modal_basis
         from ..modal.solver import ModalRecursion
@@ -87,14 +87,14 @@ class ModalSolver(Solver):
         forced = force_requested(force)
 
         def build():
-            guards.check_model_size(case, None, force=forced)
+            resource_guards.check_model_size(case, None, force=forced)
             return build_structure(case.bridge, None, cutoff_hz=case.analysis.cutoff_frequency)
 
         case, structure = self.model_and_step(case, structure, build)
         a = case.analysis
         notes = guards.speed_warnings(case)
         notes += guards.train_warnings(case)
-        guards.check_resources(case, force=forced)
+        resource_guards.check_resources(case, force=forced)
         if structure is None:
             structure = build()
         notes += guards.time_step_warnings(case, structure)

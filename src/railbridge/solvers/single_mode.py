@@ -73,7 +73,7 @@ class SingleModeSolver(Solver):
     def prepare(self, case: Case, structure: Structure | None = None, *, force: bool | None = None) -> Prepared:
         """The span's first mode (and the finite-element model the summary describes), after
         the speed and unit-slip guards; no time step, so none of its guards."""
-        from .. import guards
+        from .. import guards, resource_guards
         from ..fe.structure import build_structure
         from ..single_mode import damping_ratio_at
 
@@ -81,7 +81,7 @@ class SingleModeSolver(Solver):
         notes = guards.speed_warnings(case)
         notes += guards.train_warnings(case)
         if structure is None:
-            guards.check_model_size(case, None, force=force_requested(force))
+            resource_guards.check_model_size(case, None, force=force_requested(force))
             structure = build_structure(case.bridge, None, cutoff_hz=case.analysis.cutoff_frequency)
         notes += guards.structure_warnings(case, structure)
         for note in notes:
