@@ -10,7 +10,7 @@ from __future__ import annotations
 import difflib
 import math
 from collections.abc import Iterable, Mapping
-from typing import Any, overload
+from typing import Any, Literal, overload
 
 from .errors import CaseError, NotImplementedFeatureError
 
@@ -74,6 +74,11 @@ class Table:
                 raise self.error(typo, f"unknown key '{typo}'{did_you_mean(typo, [key])}; '{key}' is required")
             raise self.error(key, "this key is required")
         return default
+
+    @overload
+    def sub(self, key: str, *, required: Literal[True]) -> "Table": ...
+    @overload
+    def sub(self, key: str, *, required: bool = False) -> "Table | None": ...
 
     def sub(self, key: str, *, required: bool = False) -> "Table | None":
         """The sub-table ``key`` (None when absent and not required)."""

@@ -8,7 +8,10 @@ from typing import Literal
 
 import numpy as np
 
-__all__ = ["OutputPoint", "Analysis", "speed_range", "check_label"]
+__all__ = ["OutputPoint", "Analysis", "Layer", "speed_range", "check_label"]
+
+#: The structural layers an output point can be on (rail, sleeper and ballast with a track).
+Layer = Literal["deck", "rail", "sleeper", "ballast"]
 
 
 def speed_range(start: float, stop: float, step: float) -> tuple[float, ...]:
@@ -41,7 +44,7 @@ class OutputPoint:
 
     name: str
     x: float
-    layer: Literal["deck", "rail", "sleeper", "ballast"] = "deck"
+    layer: Layer = "deck"
 
     def __post_init__(self):
         check_label(self.name, "the output name")

@@ -123,6 +123,13 @@ class Train:
         """Number of axles."""
         return int(self.offsets.size)
 
+    def require_vehicles(self) -> Vehicles:
+        """:attr:`vehicles`, for a train model that needs them (a case refuses such a model for
+        a train without them); ValueError naming the train when there are none."""
+        if self.vehicles is None:
+            raise ValueError(f"train {self.name!r} has no vehicle data (sprung masses per axle)")
+        return self.vehicles
+
     def require_cars(self) -> Cars:
         """:attr:`cars`, for a train model that needs them (a case refuses such a model for a
         train without them); ValueError naming the train when there are none."""
