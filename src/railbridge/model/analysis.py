@@ -8,7 +8,10 @@ from typing import Literal
 
 import numpy as np
 
-__all__ = ["OutputPoint", "Analysis", "speed_range", "check_label", "HISTORIES"]
+__all__ = ["OutputPoint", "Analysis", "Layer", "speed_range", "check_label", "HISTORIES"]
+
+#: The structural layers an output point can be on (rail, sleeper and ballast with a track).
+Layer = Literal["deck", "rail", "sleeper", "ballast"]
 
 #: What a sweep keeps of its passages' time histories (``[analysis] histories``):
 #: ``"governing"`` the speeds of the governing values and those the figures show
@@ -46,7 +49,7 @@ class OutputPoint:
 
     name: str
     x: float
-    layer: Literal["deck", "rail", "sleeper", "ballast"] = "deck"
+    layer: Layer = "deck"
 
     def __post_init__(self):
         check_label(self.name, "the output name")
@@ -158,6 +161,16 @@ class Analysis:
         """The solver of run, sweep and study: :attr:`solver`, with ``"auto"`` meaning
         ``"fe"`` (``railbridge check`` resolves ``"auto"`` itself, per design train)."""
         return "fe" if self.solver == "auto" else self.solver
+
+    @property
+    def resolved_dt(self) -> float:
+        """The time step [s] of a prepared case: :attr:`dt`, which the solution method has set
+        where the case left it automatic (``Solver.with_time_step``); ValueError while it is
+        still None (code that steps a case it has not prepared)."""
+        if self.dt is None:
+            raise ValueError("analysis.dt is automatic (None) and not chosen yet: prepare the case with its "
+                             "solution method first (railbridge.solve.prepare)")
+        return self.dt
 
     def __post_init__(self):
         if self.dt is not None and not (math.isfinite(self.dt) and self.dt > 0):
