@@ -77,7 +77,9 @@ def test_multibody_sweep_reports_car_body_acceleration(serial):
     g = s["vehicles_governing"]
     assert g["max_sprung_acceleration_ms2"] is None and g["max_body_acceleration_ms2"] > 0
     ds = read_histories(out / "histories.nc")
-    assert ds["body_acceleration_max"].shape == (5, 8, 3)
+    # the histories of the governing speeds are kept (histories = "governing"), the car-body
+    # acceleration's among them: its maximum is the governing one
+    assert 1 <= ds.sizes["speed_kmh"] < 5 and ds["body_acceleration_max"].shape == (ds.sizes["speed_kmh"], 8, 3)
     assert float(ds["body_acceleration_max"].max()) == pytest.approx(g["max_body_acceleration_ms2"], rel=1e-12)
 
 
