@@ -62,14 +62,21 @@ def build_parser() -> argparse.ArgumentParser:
     def command(name, help, *parents):
         return sub.add_parser(name, help=help, description=help, parents=[common, *parents])
 
-    r = command("run", "one passage at one speed", force)
+    # which histories histories.nc keeps (overrides [analysis] histories)
+    keep = argparse.ArgumentParser(add_help=False)
+    keep.add_argument("--histories", choices=("governing", "all", "none"),
+                      help="time histories kept in histories.nc: of the governing speeds and the figures' (the "
+                      "default, or [analysis] histories), of every speed, or none")
+
+    r = command("run", "one passage at one speed", force, keep)
     r.add_argument("case", help="case file (TOML)")
     r.add_argument("--speed-kmh", type=speed, required=True, help="train speed [km/h]")
     r.add_argument("--out", required=True, help="output folder")
     r.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     r.set_defaults(func=run.cmd_run)
 
-    s = command("sweep", "passages over a range of speeds, with envelopes; resumes a previous run into --out", force)
+    s = command("sweep", "passages over a range of speeds, with envelopes; resumes a previous run into --out", force,
+                keep)
     s.add_argument("case", help="case file (TOML)")
     s.add_argument("--out", required=True, help="output folder")
     s.add_argument("--speeds-kmh", help="override the case's speeds: START:STOP:STEP (inclusive) or one speed")
@@ -108,6 +115,9 @@ def build_parser() -> argparse.ArgumentParser:
     fl.add_argument("--workers", type=workers, help="local worker processes (default: all cores; 1: this process)")
     fl.add_argument("--scheduler", help="address of a Dask distributed scheduler (tcp://host:port) to run the "
                     "bridges on")
+    fl.add_argument("--screen", action="store_true", help="verdicts only: the trains run the likeliest to fail first, "
+                    "each stopped at its first passage above the acceleration limit, until one fails the bridge "
+                    "(the full check's verdicts; failing trains' accelerations are lower bounds; no dynamic factors)")
     fl.set_defaults(func=fleet.cmd_fleet)
 
     rp = command("report", "HTML report of a study's output folder")

@@ -27,14 +27,38 @@ def _sweep_executor(prepared, workers: int | None, scheduler: str | None):
     return make_executor(workers, scheduler)
 
 
-def _run_sweep(case_path: str, out: str, speeds, plots: bool, workers=None, scheduler=None) -> int:
+def _run_sweep(case_path: str, out: str, speeds, plots: bool, workers=None, scheduler=None, histories=None) -> int:
     from ..io.case_file import load_case
-    from ..io.sweep_files import SweepWriter
-    from ..sweep import pending_batches, sweep
 
     case = load_case(case_path)
     if speeds is not None:
         case = case.with_speeds(speeds)
+    if histories is not None:  # --histories overrides [analysis] histories
+        case = dataclasses.replace(case, analysis=dataclasses.replace(case.analysis, histories=histories))
+    # the figures are drawn by worker processes forked now, before numba and scipy are loaded:
+    # they import matplotlib while the sweep runs and draw each figure once its files exist
+    figures = _figure_workers() if plots else None
+    rc = None
+    try:
+        rc = _sweep_into(case, case_path, out, figures, workers, scheduler)
+        return rc
+    finally:
+        if figures is not None:  # interrupted or failed: at once
+            figures.close(wait=rc == EXIT_OK)
+
+
+def _figure_workers():
+    from ..plot.background import FigureWorkers
+
+    return FigureWorkers()
+
+
+def _sweep_into(case, case_path: str, out: str, figures, workers, scheduler) -> int:
+    from ..io.sweep_files import SweepWriter
+    from ..solvers.base import warm_up
+    from ..sweep import histories_of, pending_batches, sweep
+
+    warm_up()  # start-up: numba's first call, apart from the sweep stage timed from here
     t0 = time.perf_counter()
     prepared = prepare_case(case, case_path)
     s = prepared.structure
@@ -50,6 +74,10 @@ def _run_sweep(case_path: str, out: str, speeds, plots: bool, workers=None, sche
     executor = _sweep_executor(prepared, workers, scheduler) if scheduler else None
     # speeds finished before in `out` with the same settings are reused (SweepWriter)
     writer = SweepWriter(out, prepared, case_file=case_path)
+    if figures is not None:  # summary.json holds the model now: its figures while the sweep runs
+        from ..plot.tasks import figure_tasks
+
+        figures.submit(out, figure_tasks(out, early=True))
     if writer.discarded:
         print(f"  {writer.discarded} speed(s) in {out} were computed with other settings: discarded")
     todo = [v for b in pending_batches(prepared, case.analysis.speeds_kmh, writer.reused) for v in b]
@@ -68,9 +96,10 @@ def _run_sweep(case_path: str, out: str, speeds, plots: bool, workers=None, sche
         bar.update(1)
 
     try:
-        result = sweep(case, prepared=prepared, keep_histories=False, on_result=on_result, executor=executor,
-                       done=writer.reused)
+        result = sweep(case, prepared=prepared, keep_histories=False, with_histories=writer.histories == "all",
+                       on_result=on_result, executor=executor, done=writer.reused)
     except KeyboardInterrupt:
+        writer.flush()  # the records of every speed finished so far
         bar.close()
         print(f"interrupted: {len(writer.runs)} finished speed(s) kept in {out}; run the same command to resume",
               file=sys.stderr)
@@ -78,7 +107,7 @@ def _run_sweep(case_path: str, out: str, speeds, plots: bool, workers=None, sche
     finally:
         executor.close()
     bar.close()
-    governing = writer.finish(result.compute_seconds, time.perf_counter() - t0)
+    governing = writer.finish(result.compute_seconds, histories_of=lambda v: histories_of(prepared, v), started=t0)
     vehicles = governing.pop("vehicles_governing", None)
     for p, g in governing.items():
         print_governing(p, g)
@@ -120,10 +149,9 @@ def _run_sweep(case_path: str, out: str, speeds, plots: bool, workers=None, sche
                 print(f"    ... {len(seps) - 5} more separation(s) in summary.json")
         if vehicles["vehicle_data"] != "as given":
             print(f"  note: {vehicles['vehicle_data']}")
-    if plots:
-        from ..plot.files import write_figures
-
-        write_figures(out)
+    if figures is not None:  # the results are printed first; the figures come from the finished folder
+        figures.submit(out, figure_tasks(out, early=False), fresh=True)
+        figures.wait()
     print(f"results in {out} (integration {result.compute_seconds:.2f} s)")
     return EXIT_OK
 
@@ -147,7 +175,7 @@ def cmd_run(args) -> int:
     speeds = parse_speeds(args.speed_kmh, lambda key, msg: CaseError(msg, key="--speed-kmh"))
     check_output_dir(args.out)
     with _speeds_from("--speed-kmh", args.case):
-        return _run_sweep(args.case, args.out, speeds, not args.no_plots, 1)
+        return _run_sweep(args.case, args.out, speeds, not args.no_plots, 1, histories=args.histories)
 
 
 def cmd_sweep(args) -> int:
@@ -158,7 +186,8 @@ def cmd_sweep(args) -> int:
         speeds = parse_speeds(args.speeds_kmh, lambda key, msg: CaseError(msg, key="--speeds-kmh"))
     check_output_dir(args.out)
     with _speeds_from("--speeds-kmh" if speeds is not None else None, args.case):
-        return _run_sweep(args.case, args.out, speeds, not args.no_plots, args.workers, args.scheduler)
+        return _run_sweep(args.case, args.out, speeds, not args.no_plots, args.workers, args.scheduler,
+                          histories=args.histories)
 
 
 @contextlib.contextmanager

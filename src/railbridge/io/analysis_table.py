@@ -9,7 +9,7 @@ import math
 from typing import Any, cast
 
 from ..errors import CaseError
-from ..model.analysis import Analysis, Layer, OutputPoint, speed_range
+from ..model.analysis import HISTORIES, Analysis, Layer, OutputPoint, speed_range
 from ..model.bridge import Bridge
 from ..model.case import Case, layer_extent
 from ..model.limits import FORCE_ENV, HARD_MAX_SPEEDS, MAX_SPEEDS, check_speed, force_requested, speed_count
@@ -121,6 +121,7 @@ def parse_analysis(top: Table) -> Analysis:
     forces = a.raw("internal_forces", True)
     if not isinstance(forces, bool):
         raise a.error("internal_forces", f"expected true or false, got {forces!r}")
+    histories = a.string("histories", "governing", choices=HISTORIES)
     a.finish()
     # validate the parameters against the chosen scheme now, so the error names the file
     from ..integrate import make_integrator
@@ -129,7 +130,7 @@ def parse_analysis(top: Table) -> Analysis:
         make_integrator(integrator, params)
     except CaseError as exc:
         raise CaseError(exc.detail, key=exc.key, source=a.source) from None
-    return Analysis(integrator, params, dt, speeds, free, cutoff, solver, modes, acc, forces)
+    return Analysis(integrator, params, dt, speeds, free, cutoff, solver, modes, acc, forces, histories)
 
 
 def _parse_modes(a: Table, solver: str) -> int | None:

@@ -37,6 +37,10 @@ The contract (in the manner of ``scipy.integrate.OdeSolver``):
 10. ``describe(prepared) -> str`` -- one line naming the method as it ran (terminal, check.json).
 11. ``summary(prepared) -> dict`` -- what ``summary.json`` says of the method beyond the
     ``analysis`` block (nothing for the time integration and the modal recursion).
+12. ``fast_maxima`` -- True when :meth:`maxima` costs less than :meth:`run_many` because it
+    never forms the histories (the modal kernels); False when it is :meth:`run_many`
+    reduced (the default :meth:`maxima`), so that a sweep that keeps few histories takes
+    :meth:`run_many` and holds the histories it keeps rather than integrate them again.
 
 Every method returns the same :class:`RunResult` (or :class:`PassageMaxima`), so post/, io/,
 plot/ and report/ never ask which method ran.
@@ -65,7 +69,7 @@ if TYPE_CHECKING:
     from ..model.case import Case
     from ..passage import Passage
 
-__all__ = ["Solver", "Refusal", "Prepared", "RunResult", "PassageMaxima", "SOLVER_KEY", "output_observation",
+__all__ = ["Solver", "Refusal", "Prepared", "RunResult", "PassageMaxima", "SOLVER_KEY", "output_observation", "warm_up",
            "no_internal_forces", "section_plan", "run_result", "grid_top"]
 
 log = logging.getLogger(__name__)
@@ -248,6 +252,7 @@ class Solver:
     reads: ClassVar[tuple[str, ...]] = ()
     histories: ClassVar[bool] = True
     estimate: ClassVar[str | None] = None
+    fast_maxima: ClassVar[bool] = False
     #: Steps per period of the acceleration cut-off of the method's automatic time step
     #: (:mod:`railbridge.model.time_step`); 0 for a method that takes no time steps.
     steps_per_cutoff: ClassVar[int] = FE_STEPS_PER_CUTOFF
@@ -347,6 +352,19 @@ class Solver:
                 f"{self.warn_steps_per_cutoff}): the peak deck acceleration may be off by up to "
                 f"{self.time_step_error} (benchmarks/timestep_study.py); dt = \"auto\" takes "
                 f"{auto_time_step(fc, self.steps_per_cutoff):g} s"]
+
+
+def warm_up() -> None:
+    """Start numba: import it and make one compiled call (a cached kernel of the filter, which
+    every method runs), so that the typing tables numba builds on its first call -- about
+    0.5 s, once per process, whatever the kernel -- are built at a command's start-up with its
+    imports, and the sweep stage after it is charged only with the kernels a run loads (each
+    from numba's cache when first called, a few ms)."""
+    import numpy as np
+
+    from ..post.filter_kernels import carve
+
+    carve(np.empty(4), 0, 2, 2)
 
 
 def grid_top(rows: list[dict]) -> dict | None:

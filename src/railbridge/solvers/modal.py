@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import logging
 import math
+import time
 from dataclasses import replace
 from typing import TYPE_CHECKING
 
@@ -58,11 +59,33 @@ def modal_refusal(case) -> str | None:
             + "; and ".join(why) + ". Use solver = \"fe\" (time integration of the finite-element model)")
 
 
+#: The modal bases of the last structures prepared, by identity: the design check and the
+#: fleet prepare every train on the same deck, whose modes and recursion are the train's no
+#: matter (the structure is kept with its basis, so that its id stays its own).
+_BASES: dict = {}
+_BASES_KEPT = 8
+
+
+def _basis(structure, dt: float, modes):
+    from ..modal.basis import modal_basis
+
+    key = (id(structure), float(dt), modes)
+    hit = _BASES.get(key)
+    if hit is not None and hit[0] is structure:
+        return hit[1]
+    basis = modal_basis(structure, dt, modes)
+    if len(_BASES) >= _BASES_KEPT:
+        _BASES.pop(next(iter(_BASES)))
+    _BASES[key] = (structure, basis)
+    return basis
+
+
 class ModalSolver(Solver):
     """The exact modal recursion (module docstring)."""
 
     name = "modal"
     reads = ("analysis.modes",)
+    fast_maxima = True
     # the recursion is exact between steps: its only error is the sampling of the peak
     steps_per_cutoff = MODAL_STEPS_PER_CUTOFF
     warn_steps_per_cutoff = MODAL_STEPS_PER_CUTOFF
@@ -80,7 +103,6 @@ class ModalSolver(Solver):
         guards as the time integration (resources, time step, unit slips)."""
         from .. import guards, resource_guards
         from ..fe.structure import build_structure
-        from ..modal.basis import modal_basis
         from ..modal.solver import ModalRecursion
 
         self.check_scope(case)
@@ -100,7 +122,7 @@ class ModalSolver(Solver):
         notes += guards.time_step_warnings(case, structure)
         notes += self.time_step_notes(case, structure)
         notes += guards.structure_warnings(case, structure)
-        basis = modal_basis(structure, a.dt, a.modes)
+        basis = _basis(structure, a.dt, a.modes)
         log.info("modal solver: %s", basis.note)
         for note in notes:
             log.warning("%s", note)
@@ -115,8 +137,10 @@ class ModalSolver(Solver):
 
         p = prepared
         passages = make_passages(p.case, speeds_kmh)
-        hists, elapsed = integrate_passages(p.setup, p.observation, passages, p.structure.cutoff_hz)
+        t0 = time.perf_counter()
+        hists, _ = integrate_passages(p.setup, p.observation, passages, p.structure.cutoff_hz)
         forces = self.section_forces(p, passages) if p.sections is not None else [None] * len(passages)
+        elapsed = time.perf_counter() - t0  # the recursion, the filter and the section forces
         total = sum(q.n_steps for q in passages) or 1
         return [run_result(p, q, h, elapsed * q.n_steps / total, filtered=h.acceleration_filtered, forces=f)
                 for q, h, f in zip(passages, hists, forces)]
@@ -128,8 +152,6 @@ class ModalSolver(Solver):
         path, bit for bit (tests/test_modal_solver.py), without the histories.  Where the
         kernels' path does not apply (``passage_maxima`` returns None) through
         :meth:`run_many` as every method."""
-        import time
-
         from ..modal.solver import passage_maxima
         from ..post.envelopes import envelope_row, force_maxima
 
@@ -142,8 +164,8 @@ class ModalSolver(Solver):
         got = passage_maxima(p.setup, p.observation, passages, p.structure.cutoff_hz, n)
         if got is None:
             return super().maxima(prepared, speeds, n_full)
-        elapsed = time.perf_counter() - t0
         forces = self.section_forces(p, passages) if p.sections is not None else [None] * len(passages)
+        elapsed = time.perf_counter() - t0  # the kernels' maxima and the section forces
         dt, cutoff = case.analysis.dt, float(p.structure.cutoff_hz)
         total = sum(q.n_steps for q in passages) or 1
         out = []
