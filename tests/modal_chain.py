@@ -174,7 +174,7 @@ class _Chain:
     def collect(self, t, x_out) -> ChainResult:
         starts = np.array([s[0] for s in self._segments])
         seg = np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(self._segments) - 1)
-        N, nu = self.N, self.nu
+        N = self.N
         x_out = np.atleast_1d(np.asarray(x_out, dtype=float))
         shapes = self.shape_rows(x_out, self.decks_of(x_out))[0]  # (n_x, N)
         w = np.empty((t.size, x_out.size))

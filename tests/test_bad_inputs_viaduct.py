@@ -41,6 +41,7 @@ CASES = [
     ("bearing-negative", chain("bearing_stiffness = -2e9"), ["bridge.bearing_stiffness", "rigid"]),
     ("bearing-word", chain("bearing_stiffness = [2e9, 2e9, 2e9, \"soft\", 2e9, 2e9]"),
      ["bridge.bearing_stiffness[3]", "rigid"]),
+    ("bearing-absurd", chain("bearing_stiffness = 1e30"), ["bridge.bearing_stiffness", "rigid"]),
     ("bearing-and-support", chain("bearing_stiffness = 2e9\nsupport_stiffness = 2e9"),
      ["bridge.bearing_stiffness", "not both"]),
     ("pier-count", chain("pier_stiffness = [1e10]"), ["bridge.pier_stiffness", "2 values"]),
@@ -71,7 +72,7 @@ CASES = [
 
 
 @pytest.mark.parametrize("name, content, words", CASES, ids=[c[0] for c in CASES])
-def test_bad_chain_input_is_a_clear_error(name, content, words, workspace, monkeypatch):
+def test_bad_chain_input_is_a_clear_error(name, content, words, workspace, monkeypatch):  # noqa: F811
     (workspace / "bad.toml").write_text(content, encoding="utf-8")
     (workspace / "prev").mkdir(exist_ok=True)
     monkeypatch.setattr(executors, "CONNECT_TIMEOUT_S", 1.0)

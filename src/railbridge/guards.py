@@ -311,6 +311,12 @@ def check_units(case: Case) -> None:
                 f"is rigid for every purpose, and numbers that large spoil the rounding of the stiffness matrix; write "
                 f"\"rigid\" for a rigid support",
                 key="bridge.support_stiffness")
+    for i, br in enumerate(b.bearings if b.has_joints else ()):  # a chain of decks: every bearing the same way
+        L_d, EI = b.spans[min(br.support, len(b.spans) - 1) if br.side == "left" else br.support - 1], max(b.span_EI)
+        if br.stiffness is not None and br.stiffness > MAX_SPRING_RATIO * 48 * EI / L_d**3:
+            raise CaseError(f"the stiffness of bearing {i + 1} (x = {br.x:g} m), {br.stiffness:g} N/m, is rigid for every "
+                            f"purpose ({br.stiffness / (48 * EI / L_d**3):.3g} times the span's 48 EI / L^3) and spoils the "
+                            "rounding of the stiffness matrix; write \"rigid\"", key="bridge.bearing_stiffness")
 
 
 def structure_warnings(case: Case, structure: Structure) -> list[str]:

@@ -39,7 +39,7 @@ def _run_sweep(case_path: str, out: str, speeds, plots: bool, workers=None, sche
     prepared = prepare_case(case, case_path)
     s = prepared.structure
     print(
-        f"{case.title}: {s.mesh.x.size - 1} elements, {s.n_dof} DOFs (half-bandwidth {s.bandwidth}), "
+        f"{case.title}: {int(s.mesh.beams.sum())} elements, {s.n_dof} DOFs (half-bandwidth {s.bandwidth}), "
         f"f1 = {s.frequencies[0]:.3f} Hz, cut-off {s.cutoff_hz:.1f} Hz, {prepared.integrator.name}, "
         f"{dt_text(prepared.case.analysis.dt)}, {len(case.analysis.speeds_kmh)} speed(s)"
     )

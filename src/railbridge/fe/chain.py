@@ -120,7 +120,7 @@ def chain_element_length(bridge: Bridge, decks) -> float:
     if bridge.element_length is not None:
         return bridge.element_length
     h = []
-    for k, s in enumerate(decks):
+    for s in decks:
         d = s.bridge
         # the element count of each of its spans, turned back into the target length that gives it
         h.append(min(L / n for L, n in zip(d.spans, _counts(s))))

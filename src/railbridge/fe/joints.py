@@ -38,7 +38,7 @@ __all__ = ["chain_blocks", "joint_surface"]
 
 def _joint_bearings(bridge: Bridge, mesh: DeckMesh) -> dict[int, tuple[int, int, float | None, float | None]]:
     """Per joint support j: ``(left node, right node, k_left, k_right)`` of its two bearings."""
-    out = {}
+    out: dict[int, tuple[int, int, float | None, float | None]] = {}
     for i, b in enumerate(bridge.bearings):
         if bridge.joint_at(b.support):
             nl, nr, kl, kr = out.get(b.support, (-1, -1, None, None))
@@ -147,7 +147,7 @@ def chain_blocks(bridge: Bridge, mesh: DeckMesh, first_dof: int = 0, mass_offset
         (undamped_k if deck < 0 else per_deck[deck][0]).append(block)
     for deck, node, kr in rsprings:
         per_deck[deck][0].append((np.array([[line_dofs[node, 1]]], dtype=np.int64), np.array([[[kr]]])))
-    for deck, ref, mp in masses:
+    for _, ref, mp in masses:
         undamped_m.append((np.array([[dof(ref)]], dtype=np.int64), np.array([[[mp]]])))
     for x, mp in bridge.point_masses:
         node = int(np.argmin(np.abs(mesh.x - x)))

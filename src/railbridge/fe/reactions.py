@@ -271,7 +271,6 @@ def _layer_forces(structure: Structure, u: np.ndarray, deck: _FixedNodes, rail: 
     track, mesh = structure.track, structure.mesh
     sup = track.support
     L = float(mesh.x[-1])
-    deck_x, deck_dofs = mesh.x, structure.deck_dofs
     rx, rdofs = structure.running_x, structure.running_dofs
     if track.eccentricity > 0 and sup.K_bh + sup.C_bh > 0:
         raise NotImplementedError(
@@ -326,7 +325,6 @@ def _column_forces(structure: Structure, u: np.ndarray, deck: _FixedNodes, rail:
     track, mesh = structure.track, structure.mesh
     sup = track.support
     L = float(mesh.x[-1])
-    deck_x, deck_dofs = mesh.x, structure.deck_dofs
     rx, rdofs = structure.running_x, structure.running_dofs
     col = structure.columns
     ap, sub = track.approach, track.sub_ballast

@@ -508,6 +508,33 @@ class SectionPlan:
                    np.ascontiguousarray(B.T), static, f)
         return self.of(f[:, :sec.n], f[:, sec.n:])
 
+    def modal_forces_by_deck(self, parts, pos0, speed: float, dt: float, values, line_x) -> InternalForces:
+        """:meth:`modal_forces` of a chain of independent decks, deck by deck: ``parts``
+        holds per deck ``(qdd, qd, cols, A, B, (e0, e1))`` -- its modes' accelerations and
+        velocities, the columns (moments, then shears) of its sections, their maps and the
+        elements of the (compacted) running line ``line_x`` it spans; the static part on that
+        stretch only (the deck's influence vectors vanish elsewhere)."""
+        from ..modal import modal_forces
+        from ._section_kernel import modal_rows
+        from .shape import compact_line
+
+        sec = self.sections
+        n_rows = parts[0][0].shape[0]
+        loads = np.ascontiguousarray(values, dtype=float)
+        f = _load_terms(sec, pos0, speed, dt, n_rows, loads, False)
+        _, cubics = compact_line(sec.line_x, sec.z_cubics)
+        steps = np.arange(n_rows, dtype=np.float64)
+        for qdd, qd, cols, A, B, (e0, e1) in parts:
+            static = np.zeros((cols.size, n_rows))
+            modal_forces(np.ascontiguousarray(line_x[e0:e1 + 2]), np.ascontiguousarray(cubics[e0:e1 + 1][:, :, cols]),
+                         float(dt), np.ascontiguousarray(pos0, dtype=float), loads, float(speed), n_rows - 1, steps,
+                         np.empty(n_rows), static)
+            part = np.ascontiguousarray(f[:, cols])
+            modal_rows(np.ascontiguousarray(qdd), np.ascontiguousarray(qd), np.ascontiguousarray(A.T),
+                       np.ascontiguousarray(B.T), static, part)
+            f[:, cols] = part
+        return self.of(f[:, :sec.n], f[:, sec.n:])
+
     def of(self, M, V) -> InternalForces:
         """:class:`InternalForces` of the moment and shear histories at every section."""
         from ._section_kernel import column_extremes

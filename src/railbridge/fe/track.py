@@ -277,7 +277,7 @@ class _DeckSupport:
         self.mesh, self.deck_dofs = mesh, deck_dofs
         self.gaps = bridge.gaps if bridge.has_joints else ()
         heads = []
-        for (a, b), j in zip(self.gaps, [k for k in range(len(bridge.spans) + 1) if bridge.joint_at(k)]):
+        for _, j in zip(self.gaps, [k for k in range(len(bridge.spans) + 1) if bridge.joint_at(k)]):
             p = int(deck.pier_dofs[j - 1]) if deck.pier_dofs.size else -1
             heads.append(int(deck_map[p]) if p >= 0 else -1)
         self.heads = heads

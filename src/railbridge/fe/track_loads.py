@@ -48,7 +48,6 @@ class TrackLoads:
         self.extra = 0.0 if track.deck_damping_only else float(structure.rayleigh.beta)
         self.continuous = isinstance(track.support, ContinuousSupport)
         self.gauss = 0.5 * (_GAUSS_X + 1.0), 0.5 * _GAUSS_W
-        xn = structure.mesh.x
         if self.continuous:
             self.rail_x = structure.running_x
             self.axial = structure.columns.get("deck_axial"), structure.columns.get("rail_axial")

@@ -50,7 +50,7 @@ def _stiffnesses(b: Table, key: str, count: int, what: str) -> tuple:
     items = raw if isinstance(raw, list) else [raw] * count
     if len(items) != count:
         raise b.error(key, f"expected {count} values (one per {what}), got {len(items)}")
-    out = []
+    out: list[float | None] = []
     for i, v in enumerate(items):
         k = f"{key}[{i}]" if isinstance(raw, list) else key
         if v == "rigid":
@@ -86,7 +86,7 @@ def parse_joints(b: Table, n_spans: int) -> dict:
         if k is not None and not joints[j]:
             raise b.error(f"pier_stiffness[{j}]", f"support {j + 2} is no joint (the deck is continuous over it): its "
                                                    "spring is its support_stiffness; give \"rigid\" here")
-    masses = ()
+    masses: tuple[float, ...] = ()
     raw = b.raw("pier_mass", None)
     if raw is not None:
         items = raw if isinstance(raw, list) else [raw] * (n_spans - 1)
@@ -94,8 +94,8 @@ def parse_joints(b: Table, n_spans: int) -> dict:
             raise b.error("pier_mass", f"expected {n_spans - 1} values (one per intermediate support), got {len(items)}")
         masses = tuple(check_number(v, b.error, f"pier_mass[{i}]" if isinstance(raw, list) else "pier_mass",
                                     unit="kg", minimum=0.0) for i, v in enumerate(items))
-        for j, m in enumerate(masses):
-            if m > 0 and (not piers or piers[j] is None):
+        for j, mass in enumerate(masses):
+            if mass > 0 and (not piers or piers[j] is None):
                 raise b.error("pier_mass", f"a pier-head mass at support {j + 2} needs an elastic pier there "
                                            "(pier_stiffness): on a rigid pier head it does not move")
     return {"joints": joints, "joint_gap": gap, "bearing_stiffness": bearings, "pier_stiffness": piers,
@@ -114,6 +114,8 @@ def deck_damping(b: Table, spans: tuple[float, ...], joints: tuple[bool, ...], b
     decks = list(zip(cuts[:-1], cuts[1:]))
     d = b.data.get("damping")
     if d is None:
+        if bridge_type is None:  # refused by the damping table's reader before this
+            return ()
         out = []
         for a, c in decks:
             L = max(spans[a:c])

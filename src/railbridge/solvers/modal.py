@@ -178,6 +178,9 @@ class ModalSolver(Solver):
         from ..modal.solver import integrate_passages
 
         basis = p.setup
+        parts = _deck_parts(p) if p.structure.blocks else None
+        if parts is not None:  # a chain of independent decks: each deck's sections from its own modes
+            return _chain_section_forces(p, passages, parts)
         m = basis.n_modes
         ext = replace(basis, vectors=np.vstack([basis.vectors, np.eye(m)]))
         hists, _ = integrate_passages(ext, Observation.of_dofs(basis.vectors.shape[0] + np.arange(m)), passages,
@@ -198,3 +201,62 @@ class ModalSolver(Solver):
 
     def basis(self, prepared: Prepared):
         return prepared.setup
+
+
+def _deck_parts(p: Prepared):
+    """A bare chain of independent decks (one block of the model per deck): per block the
+    modes living on it and the section-force columns (moments, then shears) on it; None when
+    a mode or a section straddles blocks (then the whole basis serves every section)."""
+    basis, s, sec = p.setup, p.structure, p.sections.sections
+    starts = np.array([a for a, _ in s.blocks])
+    ends = np.array([b for _, b in s.blocks])
+
+    def block_of(lo, hi):
+        k = np.searchsorted(starts, lo, side="right") - 1
+        return np.where((k >= 0) & (hi < ends[np.clip(k, 0, None)]), k, -1)
+
+    nz = np.abs(basis.vectors) > 0.0  # (n_dof, n_modes)
+    rows = np.arange(nz.shape[0])[:, None]
+    mode_block = block_of(np.where(nz, rows, nz.shape[0]).min(axis=0), np.where(nz, rows, -1).max(axis=0))
+    w = np.abs(sec.rows.weights).sum(axis=1) > 0.0  # (2 n_sec, k)
+    idx = sec.rows.idx
+    col_block = block_of(np.where(w, idx, np.iinfo(np.int64).max).min(axis=1), np.where(w, idx, -1).max(axis=1))
+    if np.any(mode_block < 0) or np.any(col_block < 0):
+        return None
+    return [(np.flatnonzero(mode_block == k), np.flatnonzero(col_block == k)) for k in range(len(s.blocks))]
+
+
+def _chain_section_forces(p: Prepared, passages, parts) -> list:
+    """:meth:`ModalSolver.section_forces` deck by deck (:func:`_deck_parts`): each deck's
+    modal accelerations and velocities from its own modes on its own stretch of the running
+    line, its sections' forces from them (the same mode-acceleration formula, the other
+    decks' modes contributing exactly nothing to them) -- a chain of n decks then costs n
+    decks' work, not n^2."""
+    from ..fe.section_forces import modal_maps
+    from ..integrate.base import Observation
+    from ..modal.solver import integrate_passages
+
+    basis, sec, st = p.setup, p.sections.sections, p.structure
+    A, B = modal_maps(sec, basis.vectors, basis.frequencies, basis.damping_ratios)
+    x_line = basis.line_x
+    by_passage: list[list] = [[] for _ in passages]
+    for modes, cols in parts:
+        if not modes.size:
+            continue
+        # the stretch of the line where these modes are not all zero, one element beyond at each end
+        vals = np.abs(basis.element_cubics[:, :, modes]).max(axis=(1, 2)) > 0.0
+        els = np.flatnonzero(vals)
+        e0, e1 = max(int(els[0]) - 1, 0), min(int(els[-1]) + 1, x_line.size - 2)
+        sub = replace(basis, frequencies=basis.frequencies[modes], damping_ratios=basis.damping_ratios[modes],
+                      vectors=np.vstack([basis.vectors[:, modes], np.eye(modes.size)]),
+                      line_x=np.ascontiguousarray(x_line[e0:e1 + 2]),
+                      line_values=np.ascontiguousarray(basis.line_values[e0:e1 + 2][:, :, modes]),
+                      element_cubics=np.ascontiguousarray(basis.element_cubics[e0:e1 + 1][:, :, modes]),
+                      coefficients=np.ascontiguousarray(basis.coefficients[modes]))
+        obs = Observation.of_dofs(basis.vectors.shape[0] + np.arange(modes.size))
+        hists, _ = integrate_passages(sub, obs, passages, st.cutoff_hz, velocity=True, filtered=False)
+        for i, h in enumerate(hists):
+            by_passage[i].append((h.acceleration, h.velocity, cols, np.ascontiguousarray(A[np.ix_(cols, modes)]),
+                                  np.ascontiguousarray(B[np.ix_(cols, modes)]), (e0, e1)))
+    return [p.sections.modal_forces_by_deck(parts_q, q.pos0, q.speed, p.case.analysis.dt, q.loads, x_line)
+            for q, parts_q in zip(passages, by_passage)]
