@@ -146,7 +146,8 @@ PEAK_260_M = {"reference-viaduct": (0.050, 0.060), "reference-viaduct-track": (0
 
 def test_example_list(capsys):
     assert main(["example"]) == 0
-    assert capsys.readouterr().out.split() == sorted(BUNDLED + BUNDLED_STUDIES + BUNDLED_CHECKS + BUNDLED_INVENTORIES)
+    assert capsys.readouterr().out.split() == sorted(BUNDLED + BUNDLED_STUDIES + BUNDLED_CHECKS + BUNDLED_INVENTORIES
+                                                     + ["viaduct"])  # tests/test_viaduct.py runs it
 
 
 @pytest.mark.parametrize("name", BUNDLED)

@@ -203,6 +203,11 @@ speeds_kmh = [200.0, 250.0]
     assert [r["span"] for r in spans["spans"]] == [1, 2, 3] and spans["governing"]["acceleration"] in (1, 2, 3)
     assert (tmp_path / "out" / "spans.csv").read_text().splitlines()[0].startswith("span,deck,start_m")
     assert (tmp_path / "out" / "figures" / "spans.png").stat().st_size > 10_000
+    bridge = summary["bridge"]  # the chain as built: 3 decks, 4 bearings (two at each joint)
+    assert bridge["joints"] == [True, True] and bridge["decks"] == [[1, 1], [2, 2], [3, 3]]
+    assert bridge["span_start_x_m"] == [0.0, 23.5, 47.0] and bridge["joint_gap_m"] == 0.0
+    assert [(b["support"], b["deck"]) for b in bridge["bearings"]] == [(0, 1), (1, 1), (1, 2), (2, 2), (2, 3), (3, 3)]
+    assert {b["stiffness_N_per_m"] for b in bridge["bearings"]} == {"rigid"}
 
 
 def _end_rotation_closed_form(span: float) -> float:
@@ -264,3 +269,19 @@ def test_viaduct_check_bearings_give_relative_displacement():
     rows = {c["id"]: c for c in design_check(case)["checks"]}
     r = rows["deck-end-displacement"]
     assert r["limit"] == 3e-3 and 0.4e-3 < r["value"] < 3e-3
+
+
+@pytest.mark.slow
+def test_viaduct_example_runs(tmp_path):
+    """``railbridge example viaduct``: ten decks, Model III, the AVE S-103 as multibody cars;
+    one speed runs to a finite result with the spans written (each span's mid-span, b_v per
+    span of the eight cars)."""
+    from railbridge.cli import main
+
+    assert main(["example", "viaduct", "--out", str(tmp_path)]) == 0
+    out = tmp_path / "res"
+    assert main(["run", str(tmp_path / "viaduct.toml"), "--speed-kmh", "240", "--out", str(out), "--no-plots"]) == 0
+    spans = json.loads((out / "summary.json").read_text())["spans"]["spans"]
+    assert len(spans) == 10
+    for r in spans:
+        assert 0.02 < r["max_displacement_m"] < 0.08 and 0.5 < r["max_body_acceleration_ms2"] < 3.0

@@ -138,6 +138,16 @@ def _deck_geometry(bridge) -> dict:
     if getattr(bridge, "has_overhangs", False):
         out["overhangs_m"] = list(bridge.overhangs)
         out["support_x_m"] = bridge.support_positions.tolist()
+    if getattr(bridge, "has_joints", False):  # a chain of decks (a viaduct)
+        out["joints"] = list(bridge.joints)
+        out["joint_gap_m"] = bridge.joint_gap
+        out["decks"] = [[a + 1, b] for a, b in bridge.decks]  # first and last span of each, from 1
+        out["span_start_x_m"] = bridge.span_starts.tolist()
+        out["bearings"] = [{"x_m": b.x, "support": b.support, "deck": b.deck + 1,
+                            "stiffness_N_per_m": "rigid" if b.stiffness is None else b.stiffness}
+                           for b in bridge.bearings]
+        out["pier_stiffness_N_per_m"] = ["rigid" if k is None else k for k in bridge.pier_stiffnesses]
+        out["pier_mass_kg"] = list(bridge.pier_masses)
     return out
 
 

@@ -57,6 +57,7 @@ import numpy as np
 from ..checks.eurocode import comfort_level
 from ..model.cars import BODY_POINTS
 from ..fe.travel import distance, time_to_travel
+from .body_spans import body_acceleration_by_span
 from .contact import CONTACT, FLYING
 
 __all__ = [
@@ -201,10 +202,8 @@ class VehicleSummary:
         Hertz contact: the axle's smallest (largest) contact force lies in a kink's wake,
         after the axle flew at that kink (module docstring); None for rigid contact.
     body_acceleration_by_span : float64 (n_bodies, n_spans) or None
-        Multibody cars on a bridge of several spans whose response was given them
-        (:attr:`VehicleResponse.spans`): per car body and span the largest ``|b_v|`` of its
-        three points while the point is over that span [m/s^2] -- the build-up of the car
-        bodies' response along a viaduct; None otherwise.
+        Multibody cars with :attr:`VehicleResponse.spans`: per body and span its largest
+        ``|b_v|`` while over the span [m/s^2] (:func:`.body_spans.body_acceleration_by_span`).
     """
 
     static_load: np.ndarray
@@ -230,13 +229,6 @@ class VehicleSummary:
         """Largest car-body ``|b_v|`` of the train [m/s^2] (EN 1990 A2.4.4.3); None without
         car bodies."""
         return None if self.body_acceleration_max is None else float(self.body_acceleration_max.max())
-
-    @property
-    def max_body_acceleration_by_span(self) -> np.ndarray | None:
-        """float64 (n_spans,): per span the largest ``|b_v|`` of the train's car bodies over it
-        [m/s^2] (:attr:`body_acceleration_by_span`); None without it."""
-        b = self.body_acceleration_by_span
-        return None if b is None else b.max(axis=0)
 
     @property
     def min_contact_force(self) -> float:
@@ -310,7 +302,7 @@ class VehicleSummary:
                                            "bogie, centre and rear bogie of every car body",
             }
             if self.body_acceleration_by_span is not None:
-                body["body_acceleration_by_span_ms2"] = self.max_body_acceleration_by_span.tolist()
+                body["body_acceleration_by_span_ms2"] = self.body_acceleration_by_span.max(axis=0).tolist()
                 body["body_acceleration_by_car_and_span_ms2"] = self.body_acceleration_by_span.tolist()
         return {
             "model": self.model,
@@ -378,10 +370,7 @@ class VehicleResponse:
     acceleration : float
         The train's constant acceleration [m/s^2] (negative: braking).
     spans : tuple of (float, float)
-        A bridge of several spans whose car-body response is wanted span by span (a chain
-        of decks): each span's ``(start, end)`` [m]; a body point counts for the span it is
-        over, a joint's gap for the span before it
-        (:attr:`VehicleSummary.body_acceleration_by_span`).  Empty: no such breakdown.
+        A chain of decks: each span's ``(start, end)`` [m] (:attr:`VehicleSummary.body_acceleration_by_span`).
 
     The extremes (:meth:`summarize`) are also properties here, with the meaning they have in
     :class:`VehicleSummary`.
@@ -561,7 +550,7 @@ class VehicleResponse:
         if self.body_acceleration is not None:
             body = np.where(self.body_counted, np.abs(self.body_acceleration), 0.0).max(axis=0).reshape(-1, 3)
             if self.spans:
-                by_span = self._body_by_span()
+                by_span = body_acceleration_by_span(self.body_points_x, self.travelled, self.body_acceleration, self.spans)
         wake_min = wake_max = None
         if self.hertz:
             cols = np.arange(f.shape[1])
@@ -581,18 +570,6 @@ class VehicleResponse:
             kink_wake_max=wake_max,
             body_acceleration_by_span=by_span,
         )
-
-    def _body_by_span(self) -> np.ndarray:
-        """float64 (n_bodies, n_spans): :attr:`VehicleSummary.body_acceleration_by_span`."""
-        x = self.body_points_x.ravel()[None, :] + self.travelled[:, None]
-        a = np.abs(self.body_acceleration)
-        starts = [s for s, _ in self.spans]
-        ends = starts[1:] + [self.spans[-1][1]]
-        out = np.zeros((a.shape[1] // 3, len(self.spans)))
-        for k, (lo, hi) in enumerate(zip(starts, ends)):
-            inside = (x >= lo) & ((x < hi) if k + 1 < len(self.spans) else (x <= hi))
-            out[:, k] = np.where(inside, a, 0.0).max(axis=0).reshape(-1, 3).max(axis=1)
-        return out
 
     def summarize(self) -> VehicleSummary:
         """The per-axle extremes, without the histories."""
