@@ -285,3 +285,33 @@ def test_viaduct_example_runs(tmp_path):
     assert len(spans) == 10
     for r in spans:
         assert 0.02 < r["max_displacement_m"] < 0.08 and 0.5 < r["max_body_acceleration_ms2"] < 3.0
+
+
+@pytest.mark.parametrize("model", ["II", "III"])
+def test_sleepers_stay_periodic_across_the_joints(model):
+    """Models II/III over a chain with 0.3 m gaps: the sleepers keep one spacing d_s from
+    approach to approach (the track does not know the joints), and a sleeper that falls into
+    a gap still has its column (on the pier head)."""
+    t = Track.from_parameters(model, approach_length=10.0)
+    s = build_structure(chain(3, joint_gap=0.3), t)
+    x = s.point_layers["sleeper"][0]
+    assert np.ptp(np.diff(x)) < 1e-9 and np.diff(x)[0] == pytest.approx(t.support.d_s, rel=1e-12)
+    assert x[0] < -9.0 and x[-1] > 3 * L + 0.6 + 9.0  # both approaches
+
+
+def test_bare_chain_surface_kinks_are_the_deck_ends():
+    """Without a track a vehicle meets a kink at both deck ends of each joint (one where the
+    ends meet without a gap) besides the two abutments; with a track none at the joints."""
+    from railbridge.model.profile import Profile
+    from railbridge.passage import line_kinks, surface_kinks
+
+    flat = Profile.none()
+    gap = _ice2_case(chain(3, joint_gap=0.3), (OutputPoint("m", L / 2),))
+    kinks = surface_kinks(gap, flat)
+    assert [w for _, w in kinks].count("deck joint") == 4 and [w for _, w in kinks].count("deck end") == 2
+    np.testing.assert_allclose([x for x, w in kinks if w == "deck joint"], [L, L + 0.3, 2 * L + 0.3, 2 * L + 0.6])
+    np.testing.assert_allclose(line_kinks(gap, flat), [L, L + 0.3, 2 * L + 0.3, 2 * L + 0.6])
+    closed = _ice2_case(chain(3), (OutputPoint("m", L / 2),))
+    assert [x for x, w in surface_kinks(closed, flat) if w == "deck joint"] == [L, 2 * L]
+    tracked = dataclasses.replace(closed, track=Track.from_parameters("III", approach_length=10.0))
+    assert not [w for _, w in surface_kinks(tracked, flat) if w == "deck joint"] and line_kinks(tracked, flat) is None
