@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["body_acceleration_by_span"]
+__all__ = ["body_acceleration_by_span", "by_span_summary"]
 
 
 def body_acceleration_by_span(points_x, travelled, acceleration, spans) -> np.ndarray:
@@ -31,3 +31,10 @@ def body_acceleration_by_span(points_x, travelled, acceleration, spans) -> np.nd
         inside = (x >= lo) & ((x < hi) if k + 1 < len(spans) else (x <= hi))
         out[:, k] = np.where(inside, a, 0.0).max(axis=0).reshape(-1, 3).max(axis=1)
     return out
+
+
+def by_span_summary(by_span: np.ndarray) -> dict:
+    """``summary.json``'s keys of :func:`body_acceleration_by_span`'s result: per span the largest
+    ``|b_v|`` of the train's bodies, and per body and span [m/s^2]."""
+    return {"body_acceleration_by_span_ms2": by_span.max(axis=0).tolist(),
+            "body_acceleration_by_car_and_span_ms2": by_span.tolist()}

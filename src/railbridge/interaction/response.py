@@ -54,10 +54,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..checks.eurocode import comfort_level
+from ..model.eurocode import comfort_level
 from ..model.cars import BODY_POINTS
 from ..fe.travel import distance, time_to_travel
-from .body_spans import body_acceleration_by_span
+from .body_spans import body_acceleration_by_span, by_span_summary
 from .contact import CONTACT, FLYING
 
 __all__ = [
@@ -180,13 +180,11 @@ class VehicleSummary:
     static_load : float64 (n_axles,)
         ``(M_w + M_v) g`` [N].
     contact_force_min, contact_force_max : float64 (n_axles,)
-        Extremes of the contact force while the axle is on the modelled line, inside the
-        response's window and outside the landing zones after kinks [N] (the static load if
-        it never was).
+        Extremes of the contact force while the axle is on the modelled line, inside the response's
+        window and outside the landing zones after kinks [N] (the static load if it never was).
     sprung_acceleration_max : float64 (n_axles,) or None
         Largest ``|acceleration|`` of each sprung mass while the axle is on the line inside the
-        response's window [m/s^2] (0 if it never was; not a comfort measure: module
-        docstring); None for multibody cars.
+        response's window [m/s^2] (0 if it never was; not a comfort measure); None for multibody.
     separations : tuple of Separation
         Losses of contact away from kinks, starting inside the window.
     estimate : str
@@ -202,8 +200,7 @@ class VehicleSummary:
         Hertz contact: the axle's smallest (largest) contact force lies in a kink's wake,
         after the axle flew at that kink (module docstring); None for rigid contact.
     body_acceleration_by_span : float64 (n_bodies, n_spans) or None
-        Multibody cars with :attr:`VehicleResponse.spans`: per body and span its largest
-        ``|b_v|`` while over the span [m/s^2] (:func:`.body_spans.body_acceleration_by_span`).
+        Multibody cars with :attr:`VehicleResponse.spans`: :func:`.body_spans.body_acceleration_by_span`.
     """
 
     static_load: np.ndarray
@@ -291,19 +288,20 @@ class VehicleSummary:
     def summary(self) -> dict:
         """Governing vehicle values, JSON-ready."""
         body = {}
-        if self.body_acceleration_max is not None:
+        bmax = self.body_acceleration_max
+        if bmax is not None:
+            peak = float(bmax.max())  # max_body_acceleration
             body = {
-                "max_body_acceleration_ms2": self.max_body_acceleration,
-                "body_acceleration_max_ms2": self.body_acceleration_max.tolist(),
+                "max_body_acceleration_ms2": peak,
+                "body_acceleration_max_ms2": bmax.tolist(),
                 "body_acceleration_points": list(BODY_POINTS),
-                "comfort_level": comfort_level(self.max_body_acceleration),
-                "comfort_level_per_car": [comfort_level(b) for b in self.body_acceleration_max.max(axis=1)],
+                "comfort_level": comfort_level(peak),
+                "comfort_level_per_car": [comfort_level(b) for b in bmax.max(axis=1)],
                 "body_accelerations_over": f"the window and {BODY_SETTLE_TIME:g} s of travel past it, at the front "
                                            "bogie, centre and rear bogie of every car body",
             }
             if self.body_acceleration_by_span is not None:
-                body["body_acceleration_by_span_ms2"] = self.body_acceleration_by_span.max(axis=0).tolist()
-                body["body_acceleration_by_car_and_span_ms2"] = self.body_acceleration_by_span.tolist()
+                body.update(by_span_summary(self.body_acceleration_by_span))
         return {
             "model": self.model,
             "min_contact_force_n": self.min_contact_force,
@@ -406,6 +404,8 @@ class VehicleResponse:
     @property
     def body_counted(self) -> np.ndarray:
         """bool (n_t, 3 n_bodies): where car-body accelerations are taken (module docstring)."""
+        if self.body_points_x is None:
+            raise ValueError("a result without car bodies has no car-body points")
         x = self.body_points_x.ravel()[None, :] + self.travelled[:, None]
         return (x >= self.window[0]) & (x <= self.window[1] + self.top_speed * BODY_SETTLE_TIME)
 
@@ -535,7 +535,7 @@ class VehicleResponse:
         for k in range(flying.shape[1]):
             edges = np.diff(np.concatenate([[0], flying[:, k].astype(np.int8), [0]]))
             for i0, i1 in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)):
-                t0, t1 = float(self.t[i0]), float(self.t[min(i1, self.t.size - 1)])
+                t0, t1 = float(self.t[i0]), float(self.t[min(int(i1), self.t.size - 1)])
                 x0, x1 = (float(self.positions0[k] + distance(self.speed, self.acceleration, t)) for t in (t0, t1))
                 out.append(Separation(k, t0, t1, x0, x1))
         return tuple(out)

@@ -1,7 +1,7 @@
 """The ``[bridge]`` keys of a chain of decks (a viaduct): ``joints``, ``joint_gap``,
 ``bearing_stiffness``, ``pier_stiffness``, ``pier_mass`` and the damping of each deck.
 
-Read by :func:`railbridge.io.case_file._parse_bridge`; every value is checked here with the
+Read by :func:`railbridge.io.bridge_table.parse_bridge`; every value is checked here with the
 key that holds it, the rules between them by :class:`~railbridge.model.bridge.Bridge`.
 """
 

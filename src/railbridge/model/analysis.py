@@ -8,7 +8,10 @@ from typing import Literal
 
 import numpy as np
 
-__all__ = ["OutputPoint", "Analysis", "speed_range", "check_label"]
+__all__ = ["OutputPoint", "Analysis", "Layer", "speed_range", "check_label"]
+
+#: The structural layers an output point can be on (rail, sleeper and ballast with a track).
+Layer = Literal["deck", "rail", "sleeper", "ballast"]
 
 
 def speed_range(start: float, stop: float, step: float) -> tuple[float, ...]:
@@ -45,7 +48,7 @@ class OutputPoint:
 
     name: str
     x: float
-    layer: Literal["deck", "rail", "sleeper", "ballast"] = "deck"
+    layer: Layer = "deck"
     # left out of the settings digest at its default (railbridge.io.case_digest.OMIT_DEFAULT)
     side: Literal["left", "right"] | None = field(default=None, metadata={"digest_omits_default": True})
 
@@ -156,6 +159,16 @@ class Analysis:
         """The solver of run, sweep and study: :attr:`solver`, with ``"auto"`` meaning
         ``"fe"`` (``railbridge check`` resolves ``"auto"`` itself, per design train)."""
         return "fe" if self.solver == "auto" else self.solver
+
+    @property
+    def resolved_dt(self) -> float:
+        """The time step [s] of a prepared case: :attr:`dt`, which the solution method has set
+        where the case left it automatic (``Solver.with_time_step``); ValueError while it is
+        still None (code that steps a case it has not prepared)."""
+        if self.dt is None:
+            raise ValueError("analysis.dt is automatic (None) and not chosen yet: prepare the case with its "
+                             "solution method first (railbridge.solve.prepare)")
+        return self.dt
 
     def __post_init__(self):
         if self.dt is not None and not (math.isfinite(self.dt) and self.dt > 0):

@@ -76,7 +76,7 @@ class FESolver(Solver):
             When ``case.analysis.dt`` exceeds the stability limit of a conditionally stable
             integrator on this structure.
         """
-        from .. import guards
+        from .. import guards, resource_guards
         from ..fe.structure import build_structure
         from ..integrate import check_step, make_integrator
         from ..interaction.entry import entry_correction
@@ -92,19 +92,16 @@ class FESolver(Solver):
             track = replace(track, rail_element_length=track.support.d_s / 2)
 
         def build():
-            guards.check_model_size(case, track, force=forced)
+            resource_guards.check_model_size(case, track, force=forced)
             return build_structure(case.bridge, track, cutoff_hz=case.analysis.cutoff_frequency)
 
-        if case.analysis.dt is None:  # the automatic step needs the model's cut-off: the model first
-            guards.check_units(case)
-            structure = structure or build()
-            case = self.with_time_step(case, structure)
+        case, structure = self.model_and_step(case, structure, build)
         a = case.analysis
         notes = guards.speed_warnings(case)
         notes += guards.train_warnings(case)
         notes += guards.passage_warnings(case)
         guards.check_running_surface(case)
-        guards.check_resources(case, force=forced)  # before anything is built: cheap closed forms
+        resource_guards.check_resources(case, force=forced)  # before anything is built: cheap closed forms
         if structure is None:
             structure = build()
         integrator = make_integrator(a.integrator, a.integrator_parameters)
