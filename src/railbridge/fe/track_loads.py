@@ -48,7 +48,6 @@ class TrackLoads:
         self.extra = 0.0 if track.deck_damping_only else float(structure.rayleigh.beta)
         self.continuous = isinstance(track.support, ContinuousSupport)
         self.gauss = 0.5 * (_GAUSS_X + 1.0), 0.5 * _GAUSS_W
-        xn = structure.mesh.x
         if self.continuous:
             self.rail_x = structure.running_x
             self.axial = structure.columns.get("deck_axial"), structure.columns.get("rail_axial")
@@ -57,12 +56,15 @@ class TrackLoads:
             cols = structure.columns
             x = np.asarray(cols["x"], dtype=float)
             on = (x >= 0.0) & (x <= structure.bridge.length)
+            gaps = structure.bridge.gaps if structure.bridge.has_joints else ()
+            if gaps:  # a sleeper in a joint's gap rests on the pier head, not on a deck
+                on &= ~np.any([(x > a) & (x < b) for a, b in gaps], axis=0)
             self.xs = x[on]
             self.tops = np.where(cols["ballast"] >= 0, cols["ballast"], cols["sleeper"])[on].astype(np.int64)
             self.k, self.c = (sup.K_bb, sup.C_bb) if sup.has_ballast_mass else (sup.K_b, sup.C_b)
-            from .shape import locate
+            from .track import deck_element
 
-            self.element = np.array([locate(xn, v) for v in self.xs], dtype=np.int64)  # the element carrying it
+            self.element = np.array([deck_element(structure.mesh, v) for v in self.xs], dtype=np.int64)  # its element
 
     def element_row(self, line_x, line_dofs, s, e):
         """(dofs(4), N(4), N'(4)) of the Hermite line on its element ``e`` at ``s``."""

@@ -57,6 +57,7 @@ import numpy as np
 from ..model.eurocode import comfort_level
 from ..model.cars import BODY_POINTS
 from ..fe.travel import distance, time_to_travel
+from .body_spans import body_acceleration_by_span, by_span_summary
 from .contact import CONTACT, FLYING
 
 __all__ = [
@@ -125,7 +126,8 @@ class KinkEvent:
     x : float
         Position of the kink [m].
     what : str
-        ``"deck end"`` (the running surface is the deck, next to rigid ground) or
+        ``"deck end"`` (the running surface is the deck, next to rigid ground),
+        ``"deck joint"`` (a deck end at a joint of a chain of decks without track) or
         ``"irregularity"`` (a slope break of the irregularity profile).
     n_flights : int
         Wheel flights that started at the kink, bounces in its landing zone included.
@@ -178,13 +180,11 @@ class VehicleSummary:
     static_load : float64 (n_axles,)
         ``(M_w + M_v) g`` [N].
     contact_force_min, contact_force_max : float64 (n_axles,)
-        Extremes of the contact force while the axle is on the modelled line, inside the
-        response's window and outside the landing zones after kinks [N] (the static load if
-        it never was).
+        Extremes of the contact force while the axle is on the modelled line, inside the response's
+        window and outside the landing zones after kinks [N] (the static load if it never was).
     sprung_acceleration_max : float64 (n_axles,) or None
         Largest ``|acceleration|`` of each sprung mass while the axle is on the line inside the
-        response's window [m/s^2] (0 if it never was; not a comfort measure: module
-        docstring); None for multibody cars.
+        response's window [m/s^2] (0 if it never was; not a comfort measure); None for multibody.
     separations : tuple of Separation
         Losses of contact away from kinks, starting inside the window.
     estimate : str
@@ -199,6 +199,8 @@ class VehicleSummary:
     kink_wake_min, kink_wake_max : bool (n_axles,) or None
         Hertz contact: the axle's smallest (largest) contact force lies in a kink's wake,
         after the axle flew at that kink (module docstring); None for rigid contact.
+    body_acceleration_by_span : float64 (n_bodies, n_spans) or None
+        Multibody cars with :attr:`VehicleResponse.spans`: :func:`.body_spans.body_acceleration_by_span`.
     """
 
     static_load: np.ndarray
@@ -212,6 +214,7 @@ class VehicleSummary:
     hertz: bool = False
     kink_wake_min: np.ndarray | None = None
     kink_wake_max: np.ndarray | None = None
+    body_acceleration_by_span: np.ndarray | None = None
 
     @property
     def model(self) -> str:
@@ -297,6 +300,8 @@ class VehicleSummary:
                 "body_accelerations_over": f"the window and {BODY_SETTLE_TIME:g} s of travel past it, at the front "
                                            "bogie, centre and rear bogie of every car body",
             }
+            if self.body_acceleration_by_span is not None:
+                body.update(by_span_summary(self.body_acceleration_by_span))
         return {
             "model": self.model,
             "min_contact_force_n": self.min_contact_force,
@@ -362,6 +367,8 @@ class VehicleResponse:
         kink's wake are flagged (module docstring).
     acceleration : float
         The train's constant acceleration [m/s^2] (negative: braking).
+    spans : tuple of (float, float)
+        A chain of decks: each span's ``(start, end)`` [m] (:attr:`VehicleSummary.body_acceleration_by_span`).
 
     The extremes (:meth:`summarize`) are also properties here, with the meaning they have in
     :class:`VehicleSummary`.
@@ -382,6 +389,7 @@ class VehicleResponse:
     body_points_x: np.ndarray | None = None
     hertz: bool = False
     acceleration: float = 0.0
+    spans: tuple[tuple[float, float], ...] = ()
 
     @property
     def travelled(self) -> np.ndarray:
@@ -538,8 +546,11 @@ class VehicleResponse:
         sprung = body = None
         if self.sprung_acceleration is not None:
             sprung = np.where(self.in_window, np.abs(self.sprung_acceleration), 0.0).max(axis=0)
+        by_span = None
         if self.body_acceleration is not None:
             body = np.where(self.body_counted, np.abs(self.body_acceleration), 0.0).max(axis=0).reshape(-1, 3)
+            if self.spans:
+                by_span = body_acceleration_by_span(self.body_points_x, self.travelled, self.body_acceleration, self.spans)
         wake_min = wake_max = None
         if self.hertz:
             cols = np.arange(f.shape[1])
@@ -557,6 +568,7 @@ class VehicleResponse:
             hertz=self.hertz,
             kink_wake_min=wake_min,
             kink_wake_max=wake_max,
+            body_acceleration_by_span=by_span,
         )
 
     def summarize(self) -> VehicleSummary:

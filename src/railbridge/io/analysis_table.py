@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import logging
 import math
-from typing import Any, cast
+from typing import Any, Literal, cast
 
 from ..errors import CaseError
 from ..model.analysis import HISTORIES, Analysis, Layer, OutputPoint, speed_range
@@ -155,11 +155,13 @@ def parse_outputs(top: Table, bridge: Bridge, track: Track | None) -> tuple[Outp
         name = o.string("name")
         x = o.number("x", unit="m")
         layer = o.string("layer", "deck", choices=("deck", "rail", "sleeper", "ballast"))
+        # a chain of decks: which deck end a point at a joint without a gap is (the left deck's, or the right's)
+        side = o.string("side", None, choices=("left", "right")) if bridge.has_joints else None
         o.finish()
         try:
-            outs.append(OutputPoint(name, x, cast(Layer, layer)))
+            outs.append(OutputPoint(name, x, cast(Layer, layer), cast(Literal["left", "right"] | None, side)))
         except ValueError as exc:  # the name (a label that names result files)
-            raise o.error("name", str(exc)) from None
+            raise o.error("side" if "side" in str(exc) else "name", str(exc)) from None
     for i, p in enumerate(outs):
         try:
             lo, hi = layer_extent(bridge, track, p.layer)
@@ -167,6 +169,10 @@ def parse_outputs(top: Table, bridge: Bridge, track: Track | None) -> tuple[Outp
             raise top.error(f"output[{i}].layer", str(exc)) from None
         if not lo - 1e-9 <= p.x <= hi + 1e-9:
             raise top.error(f"output[{i}].x", f"must lie on the {p.layer}, between {lo:g} and {hi:g} m; got {p.x:g} m")
+        gap = next(((a, b) for a, b in bridge.gaps if a + 1e-9 < p.x < b - 1e-9), None) if p.layer == "deck" else None
+        if gap is not None:
+            raise top.error(f"output[{i}].x", f"x = {p.x:g} m lies in the gap of a deck joint ({gap[0]:g} to "
+                                              f"{gap[1]:g} m), where there is no deck")
     names = [p.name for p in outs]
     for i, n in enumerate(names):
         if n in names[:i]:

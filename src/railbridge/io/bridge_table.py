@@ -1,5 +1,6 @@
 """The ``[bridge]`` table of a case file: spans, sections, damping, supports, overhangs and point
-masses, validated into :class:`~railbridge.model.bridge.Bridge`.
+masses, validated into :class:`~railbridge.model.bridge.Bridge`; the keys of a chain of decks
+in :mod:`railbridge.io.bridge_joints`.
 """
 
 from __future__ import annotations
@@ -10,11 +11,21 @@ from ..model.bridge import MAX_OVERHANG_RATIO, Bridge, RatioDamping, RayleighDam
 from ..model.eurocode import BRIDGE_TYPES, code_damping_ratio
 from ..model.limits import MAX_ELEMENTS_PER_SPAN
 from ..tables import Table, check_number
+from .bridge_joints import deck_damping, deck_ratios, parse_joints
 
 __all__ = ["parse_bridge"]
 
 
-def _parse_damping(b: Table, spans: tuple[float, ...], bridge_type: str | None):
+def _parse_damping(b: Table, spans: tuple[float, ...], bridge_type: str | None, joints: tuple[bool, ...] = ()):
+    """``(damping, deck_damping)`` of ``[bridge]`` (the second: one per deck of a chain,
+    :func:`~railbridge.io.bridge_joints.deck_damping`; empty for one deck)."""
+    damping = _parse_damping_table(b, spans, bridge_type, joints)
+    if isinstance(damping, tuple):  # one ratio per deck
+        return damping[0], damping
+    return damping, deck_damping(b, spans, joints, bridge_type, damping)
+
+
+def _parse_damping_table(b: Table, spans: tuple[float, ...], bridge_type: str | None, joints: tuple[bool, ...]):
     d = b.sub("damping")
     if d is None:
         if bridge_type is None:
@@ -32,6 +43,13 @@ def _parse_damping(b: Table, spans: tuple[float, ...], bridge_type: str | None):
     if d.has("ratio"):
         if d.has("alpha") or d.has("beta"):
             raise d.error("ratio", "give either ratio (with optional frequencies) or alpha and beta, not both")
+        if isinstance(d.raw("ratio"), list):  # one per deck of a chain
+            freqs = d.numbers("frequencies", None, unit="Hz", positive=True)
+            if freqs is not None and (len(freqs) != 2 or freqs[0] == freqs[1]):
+                raise d.error("frequencies", f"expected two different frequencies [f_a, f_b] in Hz, got {list(freqs)}")
+            out = deck_ratios(d, joints, freqs)
+            d.finish()
+            return out
         ratio = d.number("ratio", minimum=0.0)
         if ratio >= 1:
             # a ratio >= 1 is a critically damped or overdamped bridge, which does not vibrate
@@ -75,20 +93,30 @@ def parse_bridge(top: Table) -> Bridge:
     n_free = sum(a > 0 for a in overhangs)  # free ends, which a per-support array must not count
     rotation = _per_support(b, "support_rotational_stiffness", len(spans), {"free": None, "clamped": math.inf},
                             "a rotational stiffness > 0 in N m/rad", n_free)
-    point_masses = _parse_point_masses(b, overhangs[0] + sum(spans) + overhangs[1])
+    chain = parse_joints(b, len(spans))  # a chain of decks: its gaps count in the deck's length
+    gaps = chain["joint_gap"] * sum(chain["joints"]) if chain else 0.0
+    point_masses = _parse_point_masses(b, overhangs[0] + sum(spans) + overhangs[1] + gaps)
     bridge_type = b.string("bridge_type", None, choices=BRIDGE_TYPES)
     element_length = b.number("element_length", None, unit="m", positive=True)
     area = b.number("A", None, unit="m^2", positive=True)
     support = _per_support(b, "support_stiffness", len(spans), {"rigid": None}, "a stiffness > 0 in N/m", n_free)
-    damping = _parse_damping(b, spans, bridge_type)
+    damping, decks = _parse_damping(b, spans, bridge_type, chain.get("joints", ()))
     b.finish()
     if element_length is not None:
         _check_element_length(b, element_length, spans)
     try:
         return Bridge(spans, E, I, mass, damping, support, element_length, bridge_type, area, factors, rotation,
-                      point_masses, overhangs)
+                      point_masses, overhangs, deck_damping=decks, **chain)
     except ValueError as exc:
-        raise b.error(None, str(exc)) from None
+        raise b.error(_joint_key(str(exc)), str(exc)) from None
+
+
+def _joint_key(message: str) -> str | None:
+    """The ``[bridge]`` key a Bridge refusal of a chain of decks names, if any."""
+    for key in ("bearing_stiffness", "pier_stiffness", "pier_mass", "joint_gap", "deck_damping", "joints"):
+        if message.startswith(key) or f" {key}" in message or f"({key})" in message:
+            return key
+    return None
 
 
 def _per_support(b: Table, key: str, n_spans: int, words: dict, number: str, n_free: int = 0) -> tuple:

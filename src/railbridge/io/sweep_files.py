@@ -51,6 +51,7 @@ from .case_digest import settings_digest
 from .results import (
     write_deck_forces_csv, write_envelope_csv, write_histories, write_influence_csv, write_json, write_text_atomic,
 )
+from .span_files import span_summary, write_spans_csv
 from .sweep_records import RECORDS_FILE, batch_number, earlier_runs, record_maxima, speed_record, write_batch
 
 __all__ = ["SweepWriter", "FLUSH_SECONDS"]
@@ -304,6 +305,10 @@ class SweepWriter:
         if runs and runs[0].vehicles is not None:
             extra["vehicles_governing"] = vehicle_governing(runs)
             extra["vehicle_runs"] = self.vehicle_runs
+        spans = span_summary(self.prepared, self.rows, self.vehicle_runs)  # a chain of decks: span by span
+        if spans is not None:
+            extra["spans"] = spans
+            write_spans_csv(self.out / "spans.csv", spans)
         keep = self._kept()
         kept = [self._runs[v] for v in sorted(self._held & keep)]  # vehicle histories as held
         if self._single is not None and self._single.exists() and self.histories != "none":
@@ -328,4 +333,5 @@ class SweepWriter:
         }
         self._write_summary(True, {"governing": governing, **extra, "timing": timing})
         shutil.rmtree(self.out / "runs", ignore_errors=True)
-        return {**governing, **({"vehicles_governing": extra["vehicles_governing"]} if extra else {})}
+        return {**governing, **({"vehicles_governing": extra["vehicles_governing"]} if "vehicles_governing" in extra
+                                else {})}

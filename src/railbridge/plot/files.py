@@ -115,6 +115,10 @@ def draw_figure(folder: FigureFolder | str | Path, task: tuple) -> Path | None:
     if kind == "model":
         return _save(model_figure(summary["geometry"], bridge=summary.get("bridge"), title=f"{title} — model"),
                      f.dir / "model.png")
+    if kind == "spans":  # a chain of decks: the peak response span by span
+        from .viaduct import spans_figure
+
+        return _save(spans_figure(summary["spans"], title=f"{title} — span by span"), f.dir / "spans.png")
     if kind == "modes":
         ms = summary["mode_shapes"]
         supports = [0.0, *np.cumsum(summary["bridge"]["spans_m"]).tolist()]

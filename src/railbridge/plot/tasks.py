@@ -20,8 +20,9 @@ def figure_tasks(out: str | Path, early: bool | None = None) -> list[tuple]:
     """The figures of the folder ``out`` as tasks for :func:`draw_figure`: ``("model",)``,
     ``("modes",)``, ``("influence",)`` (the :data:`EARLY_FIGURES`), then per output point
     ``("envelope", point)`` (several speeds), ``("history", point)``, ``("spectrum", point)``
-    (with histories), ``("vehicles",)``, ``("deck_forces",)``.  ``early``: only the early
-    ones (True, from ``summary.json`` alone), only the others (False), or all (None)."""
+    (with histories), ``("vehicles",)``, ``("deck_forces",)``, ``("spans",)`` (a chain of
+    decks).  ``early``: only the early ones (True, from ``summary.json`` alone), only the
+    others (False), or all (None)."""
     out = Path(out)
     tasks: list[tuple] = []
     if early is not False:
@@ -45,6 +46,8 @@ def figure_tasks(out: str | Path, early: bool | None = None) -> list[tuple]:
         tasks.append(("vehicles",))
     if (out / "deck_forces.csv").is_file():
         tasks.append(("deck_forces",))
+    if read_json(out / "summary.json").get("spans"):  # written when the sweep ends
+        tasks.append(("spans",))
     return tasks
 
 

@@ -26,7 +26,7 @@ from ..model.limits import force_requested
 from ..model.profile import Profile
 from ..model.track import DiscreteSupport
 from ..model.train_models import train_model
-from ..passage import Passage, passage, surface_kinks, vehicle_window
+from ..passage import Passage, line_kinks, passage, surface_kinks, vehicle_window
 from .base import Prepared, RunResult, Solver, output_observation, run_result, section_plan
 
 if TYPE_CHECKING:
@@ -218,6 +218,7 @@ class FESolver(Solver):
         hist = integrate_vehicles(
             p.integrator, p.vehicles, f.line_x, f.line_dofs, f.pos0, f.speed, p.profile,
             case.analysis.dt, q.passage.n_steps, p.observation, p.entry, case.contact, f.acceleration, _section_rows(p),
+            line_kinks(case, p.profile),
         )  # fmt: skip
         forces = _forces(p, hist, f, hist.contact_force)
         vs = p.vehicles
@@ -238,8 +239,18 @@ class FESolver(Solver):
             acceleration=f.acceleration,
             state=hist.state,
             estimate=vs.estimate,
+            spans=_span_edges(case) if multibody else (),
         )
         return run_result(p, q.passage, hist, time.perf_counter() - t0, response, forces=forces)
+
+
+def _span_edges(case: Case) -> tuple[tuple[float, float], ...]:
+    """Each span's ``(start, end)`` [m] for the car bodies' response span by span: a chain of
+    decks (a viaduct, where it builds up span after span); empty otherwise."""
+    b = case.bridge
+    if not b.has_joints:
+        return ()
+    return tuple((float(a), float(e)) for a, e in zip(b.span_starts, b.span_ends))
 
 
 def _check_vehicle_scheme(case: Case, integrator, vehicles) -> None:
