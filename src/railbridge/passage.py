@@ -100,7 +100,7 @@ def _lead(case: Case, line: str, v: float) -> float:
     track = case.line(line).track
     if track is not None:
         return -track.approach_length
-    return -v * case.analysis.dt if case.bridge.left_end_moves else 0.0
+    return -v * case.analysis.resolved_dt if case.bridge.left_end_moves else 0.0
 
 
 def train_delays(case: Case, v: float) -> list[float]:
@@ -154,7 +154,7 @@ def passage(case: Case, speed_kmh: float) -> Passage:
     """The :class:`Passage` of ``case``'s train at ``speed_kmh`` [km/h]."""
     v = speed_ms(speed_kmh)
     t_off, t_end = passage_duration(case, v)
-    n_steps = int(math.ceil(t_end / case.analysis.dt - 1e-9))
+    n_steps = int(math.ceil(t_end / case.analysis.resolved_dt - 1e-9))
     if several_trains(case):
         trains = train_loads(case, v)
         return Passage(float(speed_kmh), v, 0.0, trains[0].pos0, trains[0].loads, n_steps, t_off, trains)
@@ -235,10 +235,10 @@ def start_position(case: Case, speed_ms: float) -> float:
     lead = entry_position(case)
     track = line_track(case)
     if track is None and not case.interaction and case.bridge.left_end_moves:
-        return lead - speed_ms * case.analysis.dt
+        return lead - speed_ms * case.analysis.resolved_dt
     if track is None or not case.interaction:
         return lead
-    step = speed_ms * case.analysis.dt
+    step = speed_ms * case.analysis.resolved_dt
     return -math.ceil(-lead / step - 1e-9) * step
 
 

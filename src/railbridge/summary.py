@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from . import __version__
-from .checks.eurocode import comfort_level
+from .model.eurocode import comfort_level
 from .fe.static import lm71_deflection
 from .fe.structure import modal_damping_ratios
 from .interaction.response import BODY_SETTLE_TIME, COMFORT_NOTE, CONTACT_FORCES_OVER
@@ -138,6 +138,16 @@ def _deck_geometry(bridge) -> dict:
     if getattr(bridge, "has_overhangs", False):
         out["overhangs_m"] = list(bridge.overhangs)
         out["support_x_m"] = bridge.support_positions.tolist()
+    if getattr(bridge, "has_joints", False):  # a chain of decks (a viaduct)
+        out["joints"] = list(bridge.joints)
+        out["joint_gap_m"] = bridge.joint_gap
+        out["decks"] = [[a + 1, b] for a, b in bridge.decks]  # first and last span of each, from 1
+        out["span_start_x_m"] = bridge.span_starts.tolist()
+        out["bearings"] = [{"x_m": b.x, "support": b.support, "deck": b.deck + 1,
+                            "stiffness_N_per_m": "rigid" if b.stiffness is None else b.stiffness}
+                           for b in bridge.bearings]
+        out["pier_stiffness_N_per_m"] = ["rigid" if k is None else k for k in bridge.pier_stiffnesses]
+        out["pier_mass_kg"] = list(bridge.pier_masses)
     return out
 
 
@@ -156,10 +166,11 @@ def _vehicle_summary(prepared: Prepared) -> dict | None:
     contact = prepared.case.contact
     if vs.vehicles is not None:
         v = vs.vehicles
-        model = {"description": v.describe(),
+        model: dict[str, object] = {"description": v.describe(),
                  "scale": {"wheel_mass": v.scale[0], "stiffness": v.scale[1], "damping": v.scale[2]}}
     else:
-        model = {"description": prepared.case.train.cars.describe(), "n_cars": prepared.case.train.cars.n_bodies}
+        cars = prepared.case.train.require_cars()  # a vehicle system without per-axle vehicles has cars
+        model = {"description": cars.describe(), "n_cars": cars.n_bodies}
     return {
         "model": vs.model,
         "n_axles": vs.n_axles,

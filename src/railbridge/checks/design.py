@@ -45,6 +45,7 @@ from __future__ import annotations
 import dataclasses
 import datetime as _dt
 import logging
+import math
 from pathlib import Path
 
 import numpy as np
@@ -57,9 +58,10 @@ from ..fe.structure import build_structure, modal_damping_ratios
 from ..model.bridge import RatioDamping
 from ..model.case import Case
 from ..model.design import DesignSettings
+from ..model.eurocode import ACCELERATION_LIMIT_BALLASTED, ACCELERATION_LIMIT_DIRECT_FASTENING
 from ..model.train import Train
 from ..model.train_models import design_model, train_model
-from .. import guards
+from .. import resource_guards
 from ..model.analysis import OutputPoint
 from ..model.limits import force_requested
 from ..solve import maxima, no_internal_forces, prepare
@@ -185,7 +187,7 @@ def _with_deck_grid(case: Case, prepared):
     grid = deck_grid(prepared.structure, [o.x for o in case.outputs if o.layer == "deck"])
     case = dataclasses.replace(case, outputs=case.outputs + tuple(
         OutputPoint(n, x, "deck", "left" if n.endswith("(left)") else None) for n, x in grid.items()))
-    guards.check_resources(case, force=force_requested(None))  # the histories grow with the points
+    resource_guards.check_resources(case, force=force_requested(None))  # the histories grow with the points
     obs = output_observation(prepared.structure, case.outputs)
     return case, dataclasses.replace(prepared, case=case, observation=obs), grid
 
@@ -199,11 +201,37 @@ def _grid_row(rows: list[dict]) -> dict:
     return {**top, "point": GRID_POINT, "node": top["point"], "max_displacement_m": 0.0}
 
 
-def _run_train(case: Case, deck_points: dict, structure, settings: DesignSettings, influence=None) -> dict:
+def _train_setup(case: Case, structure):
+    """``(case, prepared, grid)`` of one train of the check: the method's set-up (with its
+    guards and refusals) and the deck grid added to the outputs."""
+    # the check's own deck model (built by design_check with the case's cut-off) where it is the
+    # one the method would build -- the modal solver on the bare deck of this mass and damping:
+    # built once for every train
+    shared = structure is not None and case.analysis.solver == "modal" and structure.track is None \
+        and case.track is None and structure.bridge == case.bridge
+    return _with_deck_grid(case, prepare(case, structure if shared else None))
+
+
+class _Exceeded(Exception):
+    """A screened train's acceleration passed the limit: its verdict is known."""
+
+
+def _run_train(case: Case, deck_points: dict, structure, settings: DesignSettings, influence=None,
+               screen_limit: float | None = None) -> dict:
     """Sweep one train (refined), and its governing values per deck point; the acceleration
     is the largest over the whole deck (:func:`deck_grid`).  ``influence``: point ->
-    :func:`train_influence_line` of ``structure`` (computed here when not given)."""
-    case, prepared, grid = _with_deck_grid(case, prepare(case))
+    :func:`train_influence_line` of ``structure`` (computed here when not given).
+
+    ``screen_limit`` [m/s^2] (:func:`design_check`'s ``screen``): stop at the first passage
+    whose deck acceleration exceeds it -- the train fails, whatever the other speeds give --
+    and leave out the static train deflections (no verdict rests on them).  The speeds are
+    those of the full check in the same lockstep arithmetic (a passage's maxima do not depend
+    on its companions), so a train that does not stop has the full check's acceleration bit
+    for bit, and one that stops has a passage of the full check above the limit: the verdict
+    is the full check's either way.  The coarse speeds go first where the single-mode DER
+    estimate (:func:`railbridge.single_mode.single_mode_peaks`) puts the largest response, so
+    that a failing train stops after one or two passages."""
+    case, prepared, grid = _train_setup(case, structure)
     n_full = len(case.outputs) - len(grid)
     deck_forces = {}
 
@@ -220,13 +248,35 @@ def _run_train(case: Case, deck_points: dict, structure, settings: DesignSetting
             out[m.speed_kmh] = list(m.rows) + ([_grid_row([m.grid])] if m.grid is not None else [])
         return out
 
-    rows_by_speed = rows_of(case.analysis.speeds_kmh)  # a passage's maxima do not depend on its companions
-    if settings.refine_kmh is not None:
-        refine_peaks(rows_by_speed, settings.refine_kmh, rows_of)
+    zeta = float(modal_damping_ratios(prepared.structure.system, prepared.structure.modes)[0])
+    acc_points = {*deck_points, GRID_POINT}
+    if screen_limit is None:
+        rows_by_speed = rows_of(case.analysis.speeds_kmh)  # a passage's maxima do not depend on its companions
+        if settings.refine_kmh is not None:
+            refine_peaks(rows_by_speed, settings.refine_kmh, rows_of)
+        stopped = None
+    else:
+        rows_by_speed, stopped = {}, None
+
+        def screened(speeds) -> dict:
+            got = rows_of(speeds)
+            rows_by_speed.update(got)
+            if any(r["max_acceleration_ms2"] > screen_limit for rs in got.values() for r in rs if r["point"] in acc_points):
+                raise _Exceeded
+            return got
+
+        try:
+            for part in _screening_order(case, prepared, zeta):
+                screened(part)
+            if settings.refine_kmh is not None:
+                refine_peaks(dict(rows_by_speed), settings.refine_kmh, screened)
+        except _Exceeded:
+            stopped = "the first passage above the acceleration limit"
     out = train_summary(case, rows_by_speed, deck_points, structure, GRID_POINT, n_grid=len(grid),
                         solver=prepared.method.describe(prepared), influence=influence, deck_forces=deck_forces,
-                        damping_ratio=float(modal_damping_ratios(prepared.structure.system,
-                                                                 prepared.structure.modes)[0]))
+                        damping_ratio=zeta, static=screen_limit is None)
+    if screen_limit is not None:
+        out["screened"] = {"exact": stopped is None, "stopped_at": stopped}
     if prepared.method.estimate is not None:
         out["estimate"] = prepared.method.estimate
     twists = [(r["max_twist_m"], v) for v, rows in rows_by_speed.items() for r in rows
@@ -236,8 +286,49 @@ def _run_train(case: Case, deck_points: dict, structure, settings: DesignSetting
     return out
 
 
+#: Coarse speeds a screened train runs first, ranked by the single-mode estimate.
+SCREEN_FIRST = 2
+
+
+def _der_estimates(case: Case, structure, speeds, zeta: float | None = None) -> np.ndarray:
+    """The single-mode DER estimate of the deck acceleration [m/s^2] of ``case``'s train at
+    ``speeds`` [km/h]: the longest span as a simple span of the model's f1 and mass, the
+    model's first-mode damping (a guess at where trains fail, which orders the screening's
+    passages and decides nothing); zeros where the estimate does not apply."""
+    from ..single_mode import single_mode_peaks
+
+    L, f1, m = max(case.bridge.spans), float(structure.frequencies[0]), case.bridge.mass
+    EI = m * (2.0 * L * L * f1 / math.pi) ** 2  # the simple span of this f1 and mass
+    if zeta is None:
+        zeta = float(modal_damping_ratios(structure.system, structure.modes)[0])
+    try:
+        return np.asarray(single_mode_peaks(L, EI, m, min(max(zeta, 1e-4), 0.5), case.train.offsets, case.train.loads,
+                                            list(speeds), "der").acceleration, dtype=float)
+    except (ValueError, ZeroDivisionError):
+        return np.zeros(len(speeds))
+
+
+def _screening_trains(variants, structure) -> list[int]:
+    """The screening's order of the design trains: by their largest DER estimate over their
+    coarse speeds, the largest first (stable: design order for equal ones)."""
+    zeta = float(modal_damping_ratios(structure.system, structure.modes)[0])
+    top = [float(_der_estimates(v, structure, v.analysis.speeds_kmh, zeta).max(initial=0.0)) for _, _, v in variants]
+    return sorted(range(len(variants)), key=lambda i: -top[i])
+
+
+def _screening_order(case: Case, prepared, zeta: float) -> list[list[float]]:
+    """The coarse speeds of a screened train in two parts: the :data:`SCREEN_FIRST` where the
+    DER estimate of the deck's first mode (the longest span as a simple span, f1 of the model)
+    is largest, then the others (the order is only a guess at where the train fails first:
+    every coarse speed runs unless one exceeds the limit)."""
+    speeds = list(case.analysis.speeds_kmh)
+    est = _der_estimates(case, prepared.structure, speeds, zeta)
+    first = [speeds[i] for i in np.argsort(-est, kind="stable")[:SCREEN_FIRST]] if est.any() else []
+    return [p for p in (sorted(first), [v for v in speeds if v not in first]) if p]
+
+
 def design_check(case: Case, *, base_dir: str | Path = ".", case_file: str | None = None, on_train=None,
-                 executor=None) -> dict:
+                 executor=None, screen: bool = False) -> dict:
     """Run the design check of ``case`` (module docstring); ``on_train(run)`` is called
     after each train, in completion order.  ``executor`` (:mod:`railbridge.executors`;
     default: this process) runs the trains, one task per train and mass estimate.
@@ -269,6 +360,7 @@ def design_check(case: Case, *, base_dir: str | Path = ".", case_file: str | Non
             f"to the embankment, EN 1991-2 6.5.4.5.2(3)) the check does not assess. Run the dynamic analysis "
             f"(railbridge sweep, solver \"fe\" or \"modal\") and check the overhang ends separately, or give "
             f"overhangs = [0, 0]", key="bridge.overhangs", source=case_file)
+    screened = None  # what a screening left out (the trains after the one that failed)
     chain = bridge.has_joints
     continuous = len(bridge.spans) > 1 and not (chain and all(b - a == 1 for a, b in bridge.decks))
     if continuous and s.successive_spans is not None and not chain:
@@ -312,29 +404,62 @@ def design_check(case: Case, *, base_dir: str | Path = ".", case_file: str | Non
         variants = [(train, label, _variant(case, train, mass, s)) for train in trains for label, mass in masses]
         executor = executor or SerialExecutor()
         runs = [None] * len(variants)
-        # the influence lines of the static train deflections: the same for every train
-        influence = {p: train_influence_line(structure, x) for p, x in deck_points.items()}
-        tasks = [(v, deck_points, structure, s, influence) for _, _, v in variants]
-        for i, r in executor.map_unordered(_run_train, tasks):
-            if isinstance(r, BaseException):
-                raise r
-            r["mass"] = variants[i][1]
-            runs[i] = r  # in train order, whatever order they finish in
-            if on_train is not None:
-                on_train(r)
-        worst = max(runs, key=lambda r: r["max_acceleration_ms2"])
-        checks.insert(0, acceleration_check(
-            worst["max_acceleration_ms2"], ballasted=s.track == "ballasted", speed_kmh=worst["speed_max_acceleration_kmh"],
-            where=f"{worst['train']} ({worst['mass']} mass) at {worst['point_max_acceleration']}"
-            + (f" ({worst['estimate']})" if worst.get("estimate") else "")))
+        if screen:
+            # the trains one after another, the likeliest to fail first, until one fails: the
+            # bridge fails then, whatever the others give (they are not run); none when a static
+            # check fails it already
+            limit = ACCELERATION_LIMIT_BALLASTED if s.track == "ballasted" else ACCELERATION_LIMIT_DIRECT_FASTENING
+            static_fail = next((c for c in checks if c.status == "fail"), None)
+            if static_fail is not None:  # the set-ups all the same: the check's refusals are the full check's
+                for _, _, v in variants:
+                    _train_setup(v, structure)
+            for i in _screening_trains(variants, structure) if static_fail is None else ():
+                r = _run_train(variants[i][2], deck_points, structure, s, None, limit)
+                r["mass"] = variants[i][1]
+                runs[i] = r
+                if on_train is not None:
+                    on_train(r)
+                if not r["screened"]["exact"]:
+                    break
+            failed = next((r for r in runs if r is not None and not r["screened"]["exact"]), None)
+            screened = {"not_run": [t.name if len(masses) == 1 else f"{t.name} ({label} mass)"
+                                    for (t, label, _), r in zip(variants, runs) if r is None],
+                        "decided_by": failed["train"] if failed is not None else
+                        None if static_fail is None else f"{static_fail.clause} ({static_fail.quantity})"}
+            runs = [r for r in runs if r is not None]
+        else:
+            # the influence lines of the static train deflections: the same for every train
+            influence = {p: train_influence_line(structure, x) for p, x in deck_points.items()}
+            tasks = [(v, deck_points, structure, s, influence) for _, _, v in variants]
+            for i, r in executor.map_unordered(_run_train, tasks):
+                if isinstance(r, BaseException):
+                    raise r
+                r["mass"] = variants[i][1]
+                runs[i] = r  # in train order, whatever order they finish in
+                if on_train is not None:
+                    on_train(r)
+        if runs:
+            worst = max(runs, key=lambda r: r["max_acceleration_ms2"])
+            checks.insert(0, acceleration_check(
+                worst["max_acceleration_ms2"], ballasted=s.track == "ballasted",
+                speed_kmh=worst["speed_max_acceleration_kmh"],
+                where=f"{worst['train']} ({worst['mass']} mass) at {worst['point_max_acceleration']}"
+                + (f" ({worst['estimate']})" if worst.get("estimate") else "")))
+        else:  # a screening whose static check failed the bridge
+            checks.insert(0, not_checked("deck-acceleration", "EN 1990 A2.4.4.2.1", "peak deck acceleration", "m/s^2",
+                                         f"not checked: the bridge fails on {screened['decided_by']} already, and the "
+                                         "screening gives the verdicts only (railbridge fleet --screen)"))
         # the deflection's dynamic factor needs the total (quasi-static + resonant) deflection,
-        # which an estimate does not give: its runs take no part (and none at all: not checked)
-        exact = [r for r in runs if not r.get("estimate")]
+        # which an estimate does not give: its runs take no part (and none at all: not checked);
+        # a screened check has no static train deflections (and its failing trains stopped early)
+        exact = [r for r in runs if not r.get("estimate")] if not screen else []
         # the reference of 6.4.6.5 on the deflection at every output: alpha x (LM71 "+" SW/0)
         ref = dict(zip(deck_points, (s.classification_factor * (max(a, b) if basis.sw0 else a)
-                                     for a, b in point_deflections(structure, deck_points.values()))))
+                                     for a, b in point_deflections(structure, deck_points.values())))) if exact else {}
         row = deflection_factor_row(exact, deck_points, ref, basis, f1_spans, bridge) if exact else not_checked(
             "dynamic-factor", "EN 1991-2 6.4.6.5(3)", "dynamic load effect on the deflection vs Φ x LM71", "m",
+            "not checked: the screening gives the verdicts only (railbridge fleet --screen); check the bridge "
+            "without screening for it" if screen else
             f"not checked: the design trains ran by {runs[0]['estimate']}; use solver = \"modal\" or \"fe\"")
         checks += [row] if row is not None else []
         checks += force_rows(runs, structure, basis, f1_spans, no_internal_forces(case, structure))
@@ -399,4 +524,5 @@ def design_check(case: Case, *, base_dir: str | Path = ".", case_file: str | Non
         "checks": [c.as_dict() for c in checks],
         "passed": all(c.status != "fail" for c in checks),
         "envelopes": envelopes,
+        **({"screened": screened} if screen and screened is not None else {}),
     }

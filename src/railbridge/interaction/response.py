@@ -54,9 +54,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..checks.eurocode import comfort_level
+from ..model.eurocode import comfort_level
 from ..model.cars import BODY_POINTS
 from ..fe.travel import distance, time_to_travel
+from .body_spans import body_acceleration_by_span, by_span_summary
 from .contact import CONTACT, FLYING
 
 __all__ = [
@@ -179,13 +180,11 @@ class VehicleSummary:
     static_load : float64 (n_axles,)
         ``(M_w + M_v) g`` [N].
     contact_force_min, contact_force_max : float64 (n_axles,)
-        Extremes of the contact force while the axle is on the modelled line, inside the
-        response's window and outside the landing zones after kinks [N] (the static load if
-        it never was).
+        Extremes of the contact force while the axle is on the modelled line, inside the response's
+        window and outside the landing zones after kinks [N] (the static load if it never was).
     sprung_acceleration_max : float64 (n_axles,) or None
         Largest ``|acceleration|`` of each sprung mass while the axle is on the line inside the
-        response's window [m/s^2] (0 if it never was; not a comfort measure: module
-        docstring); None for multibody cars.
+        response's window [m/s^2] (0 if it never was; not a comfort measure); None for multibody.
     separations : tuple of Separation
         Losses of contact away from kinks, starting inside the window.
     estimate : str
@@ -201,10 +200,7 @@ class VehicleSummary:
         Hertz contact: the axle's smallest (largest) contact force lies in a kink's wake,
         after the axle flew at that kink (module docstring); None for rigid contact.
     body_acceleration_by_span : float64 (n_bodies, n_spans) or None
-        Multibody cars on a bridge of several spans whose response was given them
-        (:attr:`VehicleResponse.spans`): per car body and span the largest ``|b_v|`` of its
-        three points while the point is over that span [m/s^2] -- the build-up of the car
-        bodies' response along a viaduct; None otherwise.
+        Multibody cars with :attr:`VehicleResponse.spans`: :func:`.body_spans.body_acceleration_by_span`.
     """
 
     static_load: np.ndarray
@@ -230,13 +226,6 @@ class VehicleSummary:
         """Largest car-body ``|b_v|`` of the train [m/s^2] (EN 1990 A2.4.4.3); None without
         car bodies."""
         return None if self.body_acceleration_max is None else float(self.body_acceleration_max.max())
-
-    @property
-    def max_body_acceleration_by_span(self) -> np.ndarray | None:
-        """float64 (n_spans,): per span the largest ``|b_v|`` of the train's car bodies over it
-        [m/s^2] (:attr:`body_acceleration_by_span`); None without it."""
-        b = self.body_acceleration_by_span
-        return None if b is None else b.max(axis=0)
 
     @property
     def min_contact_force(self) -> float:
@@ -299,19 +288,20 @@ class VehicleSummary:
     def summary(self) -> dict:
         """Governing vehicle values, JSON-ready."""
         body = {}
-        if self.body_acceleration_max is not None:
+        bmax = self.body_acceleration_max
+        if bmax is not None:
+            peak = float(bmax.max())  # max_body_acceleration
             body = {
-                "max_body_acceleration_ms2": self.max_body_acceleration,
-                "body_acceleration_max_ms2": self.body_acceleration_max.tolist(),
+                "max_body_acceleration_ms2": peak,
+                "body_acceleration_max_ms2": bmax.tolist(),
                 "body_acceleration_points": list(BODY_POINTS),
-                "comfort_level": comfort_level(self.max_body_acceleration),
-                "comfort_level_per_car": [comfort_level(b) for b in self.body_acceleration_max.max(axis=1)],
+                "comfort_level": comfort_level(peak),
+                "comfort_level_per_car": [comfort_level(b) for b in bmax.max(axis=1)],
                 "body_accelerations_over": f"the window and {BODY_SETTLE_TIME:g} s of travel past it, at the front "
                                            "bogie, centre and rear bogie of every car body",
             }
             if self.body_acceleration_by_span is not None:
-                body["body_acceleration_by_span_ms2"] = self.max_body_acceleration_by_span.tolist()
-                body["body_acceleration_by_car_and_span_ms2"] = self.body_acceleration_by_span.tolist()
+                body.update(by_span_summary(self.body_acceleration_by_span))
         return {
             "model": self.model,
             "min_contact_force_n": self.min_contact_force,
@@ -378,10 +368,7 @@ class VehicleResponse:
     acceleration : float
         The train's constant acceleration [m/s^2] (negative: braking).
     spans : tuple of (float, float)
-        A bridge of several spans whose car-body response is wanted span by span (a chain
-        of decks): each span's ``(start, end)`` [m]; a body point counts for the span it is
-        over, a joint's gap for the span before it
-        (:attr:`VehicleSummary.body_acceleration_by_span`).  Empty: no such breakdown.
+        A chain of decks: each span's ``(start, end)`` [m] (:attr:`VehicleSummary.body_acceleration_by_span`).
 
     The extremes (:meth:`summarize`) are also properties here, with the meaning they have in
     :class:`VehicleSummary`.
@@ -417,6 +404,8 @@ class VehicleResponse:
     @property
     def body_counted(self) -> np.ndarray:
         """bool (n_t, 3 n_bodies): where car-body accelerations are taken (module docstring)."""
+        if self.body_points_x is None:
+            raise ValueError("a result without car bodies has no car-body points")
         x = self.body_points_x.ravel()[None, :] + self.travelled[:, None]
         return (x >= self.window[0]) & (x <= self.window[1] + self.top_speed * BODY_SETTLE_TIME)
 
@@ -546,7 +535,7 @@ class VehicleResponse:
         for k in range(flying.shape[1]):
             edges = np.diff(np.concatenate([[0], flying[:, k].astype(np.int8), [0]]))
             for i0, i1 in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)):
-                t0, t1 = float(self.t[i0]), float(self.t[min(i1, self.t.size - 1)])
+                t0, t1 = float(self.t[i0]), float(self.t[min(int(i1), self.t.size - 1)])
                 x0, x1 = (float(self.positions0[k] + distance(self.speed, self.acceleration, t)) for t in (t0, t1))
                 out.append(Separation(k, t0, t1, x0, x1))
         return tuple(out)
@@ -561,7 +550,7 @@ class VehicleResponse:
         if self.body_acceleration is not None:
             body = np.where(self.body_counted, np.abs(self.body_acceleration), 0.0).max(axis=0).reshape(-1, 3)
             if self.spans:
-                by_span = self._body_by_span()
+                by_span = body_acceleration_by_span(self.body_points_x, self.travelled, self.body_acceleration, self.spans)
         wake_min = wake_max = None
         if self.hertz:
             cols = np.arange(f.shape[1])
@@ -581,18 +570,6 @@ class VehicleResponse:
             kink_wake_max=wake_max,
             body_acceleration_by_span=by_span,
         )
-
-    def _body_by_span(self) -> np.ndarray:
-        """float64 (n_bodies, n_spans): :attr:`VehicleSummary.body_acceleration_by_span`."""
-        x = self.body_points_x.ravel()[None, :] + self.travelled[:, None]
-        a = np.abs(self.body_acceleration)
-        starts = [s for s, _ in self.spans]
-        ends = starts[1:] + [self.spans[-1][1]]
-        out = np.zeros((a.shape[1] // 3, len(self.spans)))
-        for k, (lo, hi) in enumerate(zip(starts, ends)):
-            inside = (x >= lo) & ((x < hi) if k + 1 < len(self.spans) else (x <= hi))
-            out[:, k] = np.where(inside, a, 0.0).max(axis=0).reshape(-1, 3).max(axis=1)
-        return out
 
     def summarize(self) -> VehicleSummary:
         """The per-axle extremes, without the histories."""

@@ -191,9 +191,9 @@ def parse_case_lines(top: Table, base_dir, track, irregularity, trains) -> tuple
         if not several and trains[0][1][1:] == ("forward", 0.0, None):
             return (), (), track, irregularity
         return (), tuple(TrainRun(t, DEFAULT_LINE, d, s, m) for t, (_, d, s, m) in trains), track, irregularity
-    from .case_file import _parse_track
+    from .track_table import parse_track
 
-    lines, irregs, bare = parse_lines(top, base_dir, _parse_track)
+    lines, irregs, bare = parse_lines(top, base_dir, parse_track)
     if not lines:
         raise top.error("lines", "[[lines]] is empty: give at least one line (name, y), or remove it")
     if any(r is not None for r in irregs):

@@ -8,7 +8,15 @@ from typing import Literal
 
 import numpy as np
 
-__all__ = ["OutputPoint", "Analysis", "speed_range", "check_label"]
+__all__ = ["OutputPoint", "Analysis", "Layer", "speed_range", "check_label", "HISTORIES"]
+
+#: The structural layers an output point can be on (rail, sleeper and ballast with a track).
+Layer = Literal["deck", "rail", "sleeper", "ballast"]
+
+#: What a sweep keeps of its passages' time histories (``[analysis] histories``):
+#: ``"governing"`` the speeds of the governing values and those the figures show
+#: (:func:`railbridge.post.envelopes.history_speeds`), ``"all"`` every speed, ``"none"`` none.
+HISTORIES = ("governing", "all", "none")
 
 
 def speed_range(start: float, stop: float, step: float) -> tuple[float, ...]:
@@ -49,7 +57,7 @@ class OutputPoint:
 
     name: str
     x: float
-    layer: Literal["deck", "rail", "sleeper", "ballast"] = "deck"
+    layer: Layer = "deck"
     # left out of the settings digest at its default (railbridge.io.case_digest.OMIT_DEFAULT)
     side: Literal["left", "right"] | None = field(default=None, metadata={"digest_omits_default": True})
     y: float = field(default=0.0, metadata={"digest_omits_default": True})
@@ -146,6 +154,12 @@ class Analysis:
     internal_forces : bool
         Compute the deck's bending moments and shears (:mod:`railbridge.fe.section_forces`); False saves their cost (on the bundled 17-element
         viaduct about half the run time of the time integration).
+    histories : str
+        What a sweep keeps of the time histories in ``histories.nc`` (:data:`HISTORIES`):
+        ``"governing"`` (default) those of the speeds of the governing values and of the
+        figures, ``"all"`` every speed's, ``"none"`` none.  Every envelope row is computed
+        from the full history of its passage whatever is kept: this changes no number, only
+        what is written (the settings digest leaves it out, so a sweep resumes across it).
     """
 
     integrator: str = "newmark"
@@ -158,12 +172,23 @@ class Analysis:
     modes: int | None = None
     train_acceleration: float = 0.0
     internal_forces: bool = True
+    histories: str = "governing"
 
     @property
     def resolved_solver(self) -> str:
         """The solver of run, sweep and study: :attr:`solver`, with ``"auto"`` meaning
         ``"fe"`` (``railbridge check`` resolves ``"auto"`` itself, per design train)."""
         return "fe" if self.solver == "auto" else self.solver
+
+    @property
+    def resolved_dt(self) -> float:
+        """The time step [s] of a prepared case: :attr:`dt`, which the solution method has set
+        where the case left it automatic (``Solver.with_time_step``); ValueError while it is
+        still None (code that steps a case it has not prepared)."""
+        if self.dt is None:
+            raise ValueError("analysis.dt is automatic (None) and not chosen yet: prepare the case with its "
+                             "solution method first (railbridge.solve.prepare)")
+        return self.dt
 
     def __post_init__(self):
         if self.dt is not None and not (math.isfinite(self.dt) and self.dt > 0):
@@ -179,5 +204,7 @@ class Analysis:
             raise ValueError(f"cutoff_frequency must be > 0 Hz, got {self.cutoff_frequency}")
         if not (math.isfinite(self.train_acceleration) and abs(self.train_acceleration) <= MAX_TRAIN_ACCELERATION):
             raise ValueError(f"train_acceleration must be within +-{MAX_TRAIN_ACCELERATION:g} m/s^2, got {self.train_acceleration}")
+        if self.histories not in HISTORIES:
+            raise ValueError(f"histories must be one of {', '.join(map(repr, HISTORIES))}, got {self.histories!r}")
         if self.modes is not None and (isinstance(self.modes, bool) or not isinstance(self.modes, int) or self.modes < 1):
             raise ValueError(f"modes must be an integer >= 1 or None (automatic), got {self.modes!r}")

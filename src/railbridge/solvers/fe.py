@@ -100,7 +100,7 @@ class FESolver(Solver):
             When ``case.analysis.dt`` exceeds the stability limit of a conditionally stable
             integrator on this structure.
         """
-        from .. import guards
+        from .. import guards, resource_guards
         from ..fe.structure import build_structure
         from ..integrate import check_step, make_integrator
         from ..interaction.entry import entry_correction
@@ -124,19 +124,16 @@ class FESolver(Solver):
                 track = lines[0].track
 
         def build():
-            guards.check_model_size(case, track, force=forced)
+            resource_guards.check_model_size(case, track, force=forced)
             return build_structure(case.bridge, track, cutoff_hz=case.analysis.cutoff_frequency, lines=lines)
 
-        if case.analysis.dt is None:  # the automatic step needs the model's cut-off: the model first
-            guards.check_units(case)
-            structure = structure or build()
-            case = self.with_time_step(case, structure)
+        case, structure = self.model_and_step(case, structure, build)
         a = case.analysis
         notes = guards.speed_warnings(case)
         notes += guards.train_warnings(case)
         notes += guards.passage_warnings(case)
         guards.check_running_surface(case)
-        guards.check_resources(case, force=forced)  # before anything is built: cheap closed forms
+        resource_guards.check_resources(case, force=forced)  # before anything is built: cheap closed forms
         if structure is None:
             structure = build()
         integrator = make_integrator(a.integrator, a.integrator_parameters)
@@ -237,11 +234,15 @@ class FESolver(Solver):
             p.structure.system, [q.forces for q in group], [q.state0 for q in group], case.analysis.dt,
             [q.passage.n_steps for q in group], p.observation, sections=_section_rows(p), **kw,
         )
+        # the group's accelerations filtered side by side, its section forces completed: the
+        # method's work, timed with the integration
+        filtered = _lowpass_group(p, hists)
+        forces = [_forces(p, h, q.forces, q.forces.values) for q, h in zip(group, hists)]
         elapsed = time.perf_counter() - t0
         total = sum(q.passage.n_steps for q in group) or 1
-        return [run_result(p, q.passage, h, elapsed * q.passage.n_steps / total,
-                           forces=_forces(p, h, q.forces, q.forces.values),
-                           torsion=_torsion(p, h, q.forces, q.forces.values)) for q, h in zip(group, hists)]
+        return [run_result(p, q.passage, h, elapsed * q.passage.n_steps / total, filtered=a, forces=f,
+                           torsion=_torsion(p, h, q.forces, q.forces.values))
+                for q, h, a, f in zip(group, hists, filtered, forces)]
 
     def _integrate_trains(self, p: Prepared, speeds_kmh: list) -> list[RunResult]:
         """Passages of several trains (or of one reversed or delayed) as moving loads: each
@@ -434,6 +435,18 @@ def _moving_loads(s: Structure, q: Passage, y: float) -> _Loads:
     if np.any(f0):
         cholesky_solve_inplace(factor(s.system.mass), f0)
     return _Loads(q, forces, State(np.zeros(s.n_dof), np.zeros(s.n_dof), f0))
+
+
+def _lowpass_group(p: Prepared, hists) -> list:
+    """The accelerations of a lockstep group low-passed to the cut-off, side by side
+    (:func:`~railbridge.post.filters.lowpass_batch`: each the bits of its own
+    :func:`~railbridge.post.filters.lowpass`); a response that is not finite is left to
+    :func:`~railbridge.solvers.base.run_result`, which refuses it."""
+    from ..post.filters import lowpass_batch
+
+    if not all(np.all(np.isfinite(h.acceleration)) for h in hists):
+        return [None] * len(hists)
+    return lowpass_batch([h.acceleration for h in hists], p.case.analysis.dt, p.structure.cutoff_hz)
 
 
 def _section_rows(p: Prepared):

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import logging
 import math
+import time
 from dataclasses import replace
 from typing import TYPE_CHECKING
 
@@ -60,11 +61,33 @@ def modal_refusal(case) -> str | None:
             + "; and ".join(why) + ". Use solver = \"fe\" (time integration of the finite-element model)")
 
 
+#: The modal bases of the last structures prepared, by identity: the design check and the
+#: fleet prepare every train on the same deck, whose modes and recursion are the train's no
+#: matter (the structure is kept with its basis, so that its id stays its own).
+_BASES: dict = {}
+_BASES_KEPT = 8
+
+
+def _basis(structure, dt: float, modes, y: float = 0.0):
+    from ..modal.basis import modal_basis
+
+    key = (id(structure), float(dt), modes, float(y))
+    hit = _BASES.get(key)
+    if hit is not None and hit[0] is structure:
+        return hit[1]
+    basis = modal_basis(structure, dt, modes, y)
+    if len(_BASES) >= _BASES_KEPT:
+        _BASES.pop(next(iter(_BASES)))
+    _BASES[key] = (structure, basis)
+    return basis
+
+
 class ModalSolver(Solver):
     """The exact modal recursion (module docstring)."""
 
     name = "modal"
     reads = ("analysis.modes",)
+    fast_maxima = True
     # the recursion is exact between steps: its only error is the sampling of the peak
     steps_per_cutoff = MODAL_STEPS_PER_CUTOFF
     warn_steps_per_cutoff = MODAL_STEPS_PER_CUTOFF
@@ -96,33 +119,29 @@ class ModalSolver(Solver):
     def prepare(self, case: Case, structure: Structure | None = None, *, force: bool | None = None) -> Prepared:
         """The modes of the deck (:func:`railbridge.modal.basis.modal_basis`), after the same
         guards as the time integration (resources, time step, unit slips)."""
-        from .. import guards
+        from .. import guards, resource_guards
         from ..fe.structure import build_structure
-        from ..modal.basis import modal_basis
         from ..modal.solver import ModalRecursion
 
         self.check_scope(case)
         forced = force_requested(force)
 
         def build():
-            guards.check_model_size(case, None, force=forced)
+            resource_guards.check_model_size(case, None, force=forced)
             return build_structure(case.bridge, None, cutoff_hz=case.analysis.cutoff_frequency)
 
-        if case.analysis.dt is None:  # the automatic step needs the model's cut-off: the model first
-            guards.check_units(case)
-            structure = structure or build()
-            case = self.with_time_step(case, structure)
+        case, structure = self.model_and_step(case, structure, build)
         a = case.analysis
         notes = guards.speed_warnings(case)
         notes += guards.train_warnings(case)
-        guards.check_resources(case, force=forced)
+        resource_guards.check_resources(case, force=forced)
         if structure is None:
             structure = build()
         notes += guards.time_step_warnings(case, structure)
         notes += self.time_step_notes(case, structure)
         notes += guards.structure_warnings(case, structure)
-        y = case.line(case.train_runs[0].line).y
-        basis = modal_basis(structure, a.dt, a.modes, y)
+        y = case.line(case.train_runs[0].line).y  # the loads' line (a deck with torsion: w + y phi)
+        basis = _basis(structure, a.dt, a.modes, y)
         log.info("modal solver: %s", basis.note)
         for note in notes:
             log.warning("%s", note)
@@ -138,8 +157,10 @@ class ModalSolver(Solver):
 
         p = prepared
         passages = make_passages(p.case, speeds_kmh)
-        hists, elapsed = integrate_passages(p.setup, p.observation, passages, p.structure.cutoff_hz)
+        t0 = time.perf_counter()
+        hists, _ = integrate_passages(p.setup, p.observation, passages, p.structure.cutoff_hz)
         forces, torsion = self._forces(p, passages)
+        elapsed = time.perf_counter() - t0  # the recursion, the filter, the section forces and torques
         total = sum(q.n_steps for q in passages) or 1
         return [run_result(p, q, h, elapsed * q.n_steps / total, filtered=h.acceleration_filtered, forces=f, torsion=t)
                 for q, h, f, t in zip(passages, hists, forces, torsion)]
@@ -151,8 +172,6 @@ class ModalSolver(Solver):
         path, bit for bit (tests/test_modal_solver.py), without the histories.  Where the
         kernels' path does not apply (``passage_maxima`` returns None) through
         :meth:`run_many` as every method."""
-        import time
-
         from ..modal.solver import passage_maxima
         from ..post.envelopes import envelope_row, force_maxima, torsion_maxima
 
@@ -165,8 +184,8 @@ class ModalSolver(Solver):
         got = passage_maxima(p.setup, p.observation, passages, p.structure.cutoff_hz, n)
         if got is None:
             return super().maxima(prepared, speeds, n_full)
-        elapsed = time.perf_counter() - t0
         forces, torsion = self._forces(p, passages)
+        elapsed = time.perf_counter() - t0  # the kernels' maxima, the section forces and torques
         dt, cutoff = case.analysis.dt, float(p.structure.cutoff_hz)
         total = sum(q.n_steps for q in passages) or 1
         out = []
@@ -196,6 +215,8 @@ class ModalSolver(Solver):
         none = [None] * len(passages)
         if p.sections is None and p.torsion is None:
             return none, none
+        if p.torsion is None:  # the plane deck (and a chain's deck-by-deck sections): as before torsion
+            return self.section_forces(p, passages), none
         coords = self._coordinates(p, passages)
         forces = self.section_forces(p, passages, coords) if p.sections is not None else none
         torsion = self.torsion(p, passages, coords) if p.torsion is not None else none
@@ -255,6 +276,9 @@ class ModalSolver(Solver):
         from ..fe.section_forces import modal_maps
 
         basis = p.setup
+        parts = _deck_parts(p) if p.structure.blocks else None
+        if parts is not None:  # a chain of independent decks: each deck's sections from its own modes
+            return _chain_section_forces(p, passages, parts)
         hists = coords if coords is not None else self._coordinates(p, passages)
         A, B = modal_maps(p.sections.sections, basis.vectors, basis.frequencies, basis.damping_ratios)
         return [p.sections.modal_forces(h.acceleration, h.velocity, q.pos0, q.speed, p.case.analysis.dt, q.loads, A, B)
@@ -272,6 +296,65 @@ class ModalSolver(Solver):
 
     def basis(self, prepared: Prepared):
         return prepared.setup
+
+
+def _deck_parts(p: Prepared):
+    """A bare chain of independent decks (one block of the model per deck): per block the
+    modes living on it and the section-force columns (moments, then shears) on it; None when
+    a mode or a section straddles blocks (then the whole basis serves every section)."""
+    basis, s, sec = p.setup, p.structure, p.sections.sections
+    starts = np.array([a for a, _ in s.blocks])
+    ends = np.array([b for _, b in s.blocks])
+
+    def block_of(lo, hi):
+        k = np.searchsorted(starts, lo, side="right") - 1
+        return np.where((k >= 0) & (hi < ends[np.clip(k, 0, None)]), k, -1)
+
+    nz = np.abs(basis.vectors) > 0.0  # (n_dof, n_modes)
+    rows = np.arange(nz.shape[0])[:, None]
+    mode_block = block_of(np.where(nz, rows, nz.shape[0]).min(axis=0), np.where(nz, rows, -1).max(axis=0))
+    w = np.abs(sec.rows.weights).sum(axis=1) > 0.0  # (2 n_sec, k)
+    idx = sec.rows.idx
+    col_block = block_of(np.where(w, idx, np.iinfo(np.int64).max).min(axis=1), np.where(w, idx, -1).max(axis=1))
+    if np.any(mode_block < 0) or np.any(col_block < 0):
+        return None
+    return [(np.flatnonzero(mode_block == k), np.flatnonzero(col_block == k)) for k in range(len(s.blocks))]
+
+
+def _chain_section_forces(p: Prepared, passages, parts) -> list:
+    """:meth:`ModalSolver.section_forces` deck by deck (:func:`_deck_parts`): each deck's
+    modal accelerations and velocities from its own modes on its own stretch of the running
+    line, its sections' forces from them (the same mode-acceleration formula, the other
+    decks' modes contributing exactly nothing to them) -- a chain of n decks then costs n
+    decks' work, not n^2."""
+    from ..fe.section_forces import modal_maps
+    from ..integrate.base import Observation
+    from ..modal.solver import integrate_passages
+
+    basis, sec, st = p.setup, p.sections.sections, p.structure
+    A, B = modal_maps(sec, basis.vectors, basis.frequencies, basis.damping_ratios)
+    x_line = basis.line_x
+    by_passage: list[list] = [[] for _ in passages]
+    for modes, cols in parts:
+        if not modes.size:
+            continue
+        # the stretch of the line where these modes are not all zero, one element beyond at each end
+        vals = np.abs(basis.element_cubics[:, :, modes]).max(axis=(1, 2)) > 0.0
+        els = np.flatnonzero(vals)
+        e0, e1 = max(int(els[0]) - 1, 0), min(int(els[-1]) + 1, x_line.size - 2)
+        sub = replace(basis, frequencies=basis.frequencies[modes], damping_ratios=basis.damping_ratios[modes],
+                      vectors=np.vstack([basis.vectors[:, modes], np.eye(modes.size)]),
+                      line_x=np.ascontiguousarray(x_line[e0:e1 + 2]),
+                      line_values=np.ascontiguousarray(basis.line_values[e0:e1 + 2][:, :, modes]),
+                      element_cubics=np.ascontiguousarray(basis.element_cubics[e0:e1 + 1][:, :, modes]),
+                      coefficients=np.ascontiguousarray(basis.coefficients[modes]))
+        obs = Observation.of_dofs(basis.vectors.shape[0] + np.arange(modes.size))
+        hists, _ = integrate_passages(sub, obs, passages, st.cutoff_hz, velocity=True, filtered=False)
+        for i, h in enumerate(hists):
+            by_passage[i].append((h.acceleration, h.velocity, cols, np.ascontiguousarray(A[np.ix_(cols, modes)]),
+                                  np.ascontiguousarray(B[np.ix_(cols, modes)]), (e0, e1)))
+    return [p.sections.modal_forces_by_deck(parts_q, q.pos0, q.speed, p.case.analysis.dt, q.loads, x_line)
+            for q, parts_q in zip(passages, by_passage)]
 
 
 class _Torsion(Solver):
