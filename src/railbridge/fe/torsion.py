@@ -344,7 +344,7 @@ def _torque_rows(structure, e: np.ndarray, d: np.ndarray, x: np.ndarray, side: n
             coef = y * (1.0 - (s_k - xn[ec]) / hc)
             for dof, (fu, fv) in F.items():
                 add(c, dof, coef * fu, coef * fv, 0.0)
-        for s_k, F, y in loads.torques_left_of(ec, x[c], side[c], tol):
+        for _s, F, y in loads.torques_left_of(ec, x[c], side[c], tol):
             for dof, (fu, fv) in F.items():
                 add(c, dof, -y * fu, -y * fv, 0.0)
     width = max(2, max(len(t) for t in terms))

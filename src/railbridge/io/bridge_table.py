@@ -111,9 +111,10 @@ def parse_bridge(top: Table) -> Bridge:
                       point_masses, overhangs, deck_damping=decks, torsion=torsion, eccentric_masses=eccentric, **chain)
     except ValueError as exc:
         msg = str(exc)
-        key = ("point_mass" if "off the deck axis" in msg else "GJ" if msg.startswith("GJ")
-               else "support_torsional_stiffness" if msg.startswith("support_torsional_stiffness") else None)
-        raise b.error(key or _joint_key(msg), msg) from None
+        which: str | None = ("point_mass" if "off the deck axis" in msg else "GJ" if msg.startswith("GJ")
+                             else "support_torsional_stiffness" if msg.startswith("support_torsional_stiffness")
+                             else None)
+        raise b.error(which or _joint_key(msg), msg) from None
 
 
 def _joint_key(message: str) -> str | None:

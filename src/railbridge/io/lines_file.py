@@ -68,7 +68,7 @@ def _support_torsion(b: Table, n_spans: int, n_free: int) -> tuple:
         hint = (f"; the free end of an overhang is no support: give the {n_spans + 1} supports' values"
                 if n_free and len(items) == n_spans + 1 + n_free else "")
         raise b.error(key, f"expected {n_spans + 1} values (one per support), got {len(items)}{hint}")
-    out = []
+    out: list[float | None] = []
     for i, v in enumerate(items):
         where = f"{key}[{i}]" if isinstance(raw, list) else key
         if v == "fork":
@@ -162,7 +162,7 @@ def parse_trains(top: Table, parse_train) -> list:
     if len(tables) > MAX_TRAINS:
         raise top.error("trains", f"{len(tables)} trains: at most {MAX_TRAINS} cross a deck at once (one per track)")
     out = [parse_train(t) for t in tables]
-    for i, (t, p) in enumerate(zip(tables, out)):
+    for t, p in zip(tables, out):
         if p[1] != out[0][1]:
             raise t.error("model", f"every train of a case runs as the same model; trains[0] is {out[0][1]!r}, "
                                    f"this one {p[1]!r}")
