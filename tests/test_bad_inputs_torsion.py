@@ -124,7 +124,7 @@ CASES = [
     ("output-outside-line-rail", edit(TWO, '[lines.track]\nmodel = "I"', '[lines.track]\nmodel = "I"\n'
                                         'approach_length = 10.0') + '\n[[output]]\nname = "r"\nx = -14.0\n'
                                                                       'layer = "rail"\ny = -2.5\n',
-     ["output 'r'", "outside the rail of line 'down'"]),
+     ["output[1].x", "between -10 and 33.5 m"]),
     ("output-sleeper-on-model-I-line", TWO + '\n[[output]]\nname = "s"\nx = 3.0\nlayer = "sleeper"\ny = -2.5\n',
      ["sleeper", "model I"]),
     ("meet-and-delay", edit(MEET, "delay_s = 0.2", "delay_s = 0.2\nmeet_at_m = 10.0"), ["trains[1].meet_at_m", "not both"]),
@@ -170,6 +170,11 @@ def test_valid_torsion_cases_are_accepted():
     assert case.train is case.runs[0].train
     case = parse_case(tomllib.loads(TWO))
     assert [(ln.name, ln.y, ln.track.model) for ln in case.lines] == [("up", 2.5, "III"), ("down", -2.5, "I")]
+    # a track layer of another line than the first: that line's track model and approaches
+    swapped = edit(edit(TWO, '[lines.track]\nmodel = "I"', '[lines.track]\nmodel = "III"\napproach_length = 20.0'),
+                   '[track]\nmodel = "III"', '[track]\nmodel = "I"')
+    case = parse_case(tomllib.loads(swapped + '\n[[output]]\nname = "s"\nx = -18.0\nlayer = "sleeper"\ny = -2.5\n'))
+    assert case.outputs[-1].layer == "sleeper" and case.lines[1].track.model == "III"
     assert case.track is case.lines[0].track
     case = parse_case(tomllib.loads(output("y = 6.0")))
     assert case.outputs[-1].y == 6.0

@@ -167,7 +167,8 @@ def parse_outputs(top: Table, bridge: Bridge, track: Track | None, lines=()) -> 
             raise o.error("side" if "side" in str(exc) else "name", str(exc)) from None
     for i, p in enumerate(outs):
         try:
-            lo, hi = layer_extent(bridge, track, p.layer)
+            on = next((ln.track for ln in lines if ln.track is not None and ln.y == p.y), None)
+            lo, hi = layer_extent(bridge, on if p.layer != "deck" and on is not None else track, p.layer)
         except ValueError as exc:
             raise top.error(f"output[{i}].layer", str(exc)) from None
         if not lo - 1e-9 <= p.x <= hi + 1e-9:

@@ -109,7 +109,7 @@ class Case:
                 f"({self.track.mass_per_metre:g} kg/m) it is said to include; set deck_mass_includes_track = false"
             )
         for o in self.outputs:
-            lo, hi = self.layer_extent(o.layer)
+            lo, hi = layer_extent(self.bridge, self.output_track(o), o.layer)
             if not (lo - 1e-9 <= o.x <= hi + 1e-9):
                 raise ValueError(f"output {o.name!r} at x = {o.x} m is outside the {o.layer} [{lo:g}, {hi:g}] m")
         _check_lines(self)
@@ -118,6 +118,15 @@ class Case:
             if not t.deck_damping_only:
                 raise ValueError("deck_damping_only = false (Rayleigh damping of the whole model) is not defined for a "
                                  "chain of decks, each with its own damping: keep the deck's damping on the deck")
+
+    def output_track(self, o: OutputPoint) -> Track | None:
+        """The track an output point's layer belongs to: a track-layer point's line's (the
+        line with a track at its ``y``), else :attr:`track`."""
+        if o.layer != "deck":
+            for ln in self.lines:
+                if ln.track is not None and ln.y == o.y:
+                    return ln.track
+        return self.track
 
     @property
     def line_list(self) -> tuple[Line, ...]:
