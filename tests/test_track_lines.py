@@ -149,3 +149,20 @@ def test_one_line_at_the_axis_is_the_case_without_lines():
     a, b = pa.method.run(pa, 250.0), pb.method.run(pb, 250.0)
     assert np.array_equal(a.displacement, b.displacement)
     assert np.array_equal(a.acceleration, b.acceleration)
+
+
+@pytest.mark.parametrize("model", ["I", "II", "III"])
+def test_the_model_size_guard_counts_every_track(model):
+    """The resource guard's DOF estimate (before anything is built) holds the second line's
+    track and the twist DOFs: within 6 % of the assembled model, as for one track (measured
+    2-5 %, both)."""
+    from railbridge.resource_guards import estimated_dofs
+
+    tk = track(model)
+    outs = (OutputPoint("mid", L / 2),)
+    two = _case((Line("up", Y, tk), Line("down", -Y, tk)), tk, outs)
+    one = _case((), tk, outs, torsion=False)
+    for case in (two, one):
+        n = build_structure(case.bridge, tk, lines=case.lines or None).n_dof
+        assert abs(estimated_dofs(case, tk) / n - 1) < 0.06
+    assert estimated_dofs(two, tk) > 1.8 * estimated_dofs(one, tk)

@@ -151,20 +151,24 @@ def check_resources(case: Case, *, force: bool) -> None:
 
 def estimated_dofs(case: Case, track) -> int:
     """DOFs the model of ``case`` with ``track`` will have, estimated from its geometry
-    without building it (deck: 2 per node; rail: 2 per node, 3 with Model I; a sleeper and a
-    ballast mass 1 each)."""
+    without building it (deck: 2 per node, 3 with torsion; rail: 2 per node, 3 with Model I;
+    a sleeper and a ballast mass 1 each; every track line's track)."""
     from .fe.structure import default_element_length
     from .model.limits import MAX_ELEMENTS_PER_SPAN
 
     b = case.bridge
     h = b.element_length or max(default_element_length(b), max(b.spans) / MAX_ELEMENTS_PER_SPAN)
     n = 2 * (1 + sum(max(10, math.ceil(L / h - 1e-9)) for L in b.spans) + sum(math.ceil(a / h) for a in b.overhangs))
-    if track is not None:
-        line = b.length + 2 * track.approach_length
-        n += (3 if track.model == "I" else 2) * math.ceil(line / track.element_length)
-        d_s = getattr(track.support, "d_s", None)
+    if b.has_torsion:  # a twist DOF per deck node
+        n += n // 2
+    # the first line's track as given (the solver may refine its rail), the other lines' own
+    tracks = [track] + [ln.track for ln in case.lines[1:] if ln.track is not None] if track is not None else []
+    for t in tracks:
+        line = b.length + 2 * t.approach_length
+        n += (3 if t.model == "I" else 2) * math.ceil(line / t.element_length)
+        d_s = getattr(t.support, "d_s", None)
         if d_s is not None:
-            n += (2 if track.model == "III" else 1) * math.ceil(line / d_s)
+            n += (2 if t.model == "III" else 1) * math.ceil(line / d_s)
     return int(n)
 
 
