@@ -170,6 +170,16 @@ CASES = [
     ("damping-ratio-over-one", SWEEP, edit(BASE, "alpha = 0.235", "ratio = 1.5").replace("beta = 3.64e-4", ""),
      ["ratio"]),
     ("support-stiffness-negative", SWEEP, sub("bridge", "support_stiffness = -1e9"), ["support_stiffness"]),
+    # the rules of the model (issue 21, item 6): the file and the full key path
+    ("overhang-longer-than-span", SWEEP, sub("bridge", "overhangs = [0.0, 30.0]"),
+     ["bad.toml, key 'bridge.overhangs[1]'", "longer than the end span it continues (23.5 m)", "in m?"]),
+    ("point-mass-beyond-deck", SWEEP,
+     BASE.replace("[bridge.damping]", "[[bridge.point_mass]]\nx = 11.75\nmass = 5e3\n\n[[bridge.point_mass]]\n"
+                  "x = 30.0\nmass = 5e3\n\n[bridge.damping]"),
+     ["bad.toml, key 'bridge.point_mass[1].x'", "beyond the deck (0 to 23.5 m)"]),
+    ("damping-frequencies-equal", SWEEP,
+     edit(BASE, "alpha = 0.235", "ratio = 0.01\nfrequencies = [2.0, 2.0]").replace("beta = 3.64e-4", ""),
+     ["bad.toml, key 'bridge.damping.frequencies'", "two different frequencies"]),
     ("output-off-bridge", SWEEP, edit(BASE, "x = 11.75", "x = 40.0"), ["x", "40"]),
     ("train-name-unknown", SWEEP, edit(BASE, 'name = "ICE2"', 'name = "ICE9"'), ["train.name", "ICE9"]),
     ("train-file-absent", SWEEP, edit(BASE, 'name = "ICE2"', 'file = "no-train.toml"'), ["no-train.toml"]),

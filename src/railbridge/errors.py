@@ -7,7 +7,7 @@ traceback.
 
 from __future__ import annotations
 
-__all__ = ["RailbridgeError", "CaseError", "UnstableStepError", "NotImplementedFeatureError", "ResultFileError"]
+__all__ = ["RailbridgeError", "CaseError", "FieldError", "UnstableStepError", "NotImplementedFeatureError", "ResultFileError"]
 
 
 class RailbridgeError(Exception):
@@ -40,6 +40,34 @@ class CaseError(RailbridgeError, ValueError):
             where.append(f"{kind} '{key}'")
         prefix = (", ".join(where) + ": ") if where else ""
         super().__init__(prefix + message)
+
+
+class FieldError(ValueError):
+    """A model value that breaks a rule of its model: raised by the ``__post_init__`` of the
+    model dataclasses (:mod:`railbridge.model`), where each physical rule is written once.
+
+    A :class:`ValueError` (as every refusal of a model built from Python), that also says which
+    value is at fault: ``key`` is its path relative to the table the model is read from, in
+    case-file key names (``"overhangs[1]"``, ``"damping.ratio"``, ``"point_mass[0].x"``).  A
+    case reader turns it into a :class:`CaseError` at the table's key path and file
+    (:meth:`railbridge.tables.Table.building`).
+
+    Parameters
+    ----------
+    key : str
+        Key path of the value, relative to the model's table.
+    message : str
+        What is wrong and what was expected.
+    """
+
+    def __init__(self, key: str, message: str):
+        super().__init__(f"{key}: {message}")
+        self.key, self.message = key, message
+
+    def within(self, prefix: str) -> "FieldError":
+        """The same error with ``key`` under ``prefix`` (a model that holds this one: a
+        :class:`~railbridge.model.track.Rail` error under ``"rail"``)."""
+        return type(self)(f"{prefix}.{self.key}", self.message)
 
 
 class NotImplementedFeatureError(CaseError):

@@ -9,10 +9,11 @@ from __future__ import annotations
 
 import difflib
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
+from contextlib import contextmanager
 from typing import Any, Literal, overload
 
-from .errors import CaseError, NotImplementedFeatureError
+from .errors import CaseError, FieldError, NotImplementedFeatureError
 
 __all__ = ["Table", "check_number", "did_you_mean"]
 
@@ -56,6 +57,28 @@ class Table:
     def error(self, key: str | None, message: str) -> CaseError:
         """A CaseError located at ``key`` of this table."""
         return CaseError(message, key=_join(self.path, key) if key else (self.path or None), source=self.source)
+
+    @contextmanager
+    def building(self) -> Iterator[None]:
+        """Build models from this table's values inside: the rules are the models' own
+        (``__post_init__``); a :class:`~railbridge.errors.FieldError` becomes a
+        :class:`CaseError` at this table's path plus the error's key, in this file (an item
+        ``key[i]`` of a key given as one value for all items at ``key``), any other
+        :class:`ValueError` (a rule without a key) one at this table."""
+        try:
+            yield
+        except CaseError:
+            raise
+        except FieldError as exc:
+            key, _, rest = exc.key.partition("[")
+            if rest and key in self.data and not isinstance(self.data[key], list):
+                # one value for every item (``support_stiffness = 1e9``): the key names it
+                key += rest.partition("]")[2]
+            else:
+                key = exc.key
+            raise CaseError(exc.message, key=_join(self.path, key), source=self.source) from None
+        except ValueError as exc:
+            raise self.error(None, str(exc)) from None
 
     # -- access ---------------------------------------------------------------------------
     def has(self, key: str) -> bool:

@@ -5,8 +5,9 @@ masses, validated into :class:`~railbridge.model.bridge.Bridge`.
 from __future__ import annotations
 
 import math
+from typing import cast
 
-from ..model.bridge import MAX_OVERHANG_RATIO, Bridge, RatioDamping, RayleighDamping
+from ..model.bridge import Bridge, RatioDamping, RayleighDamping
 from ..model.eurocode import BRIDGE_TYPES, code_damping_ratio
 from ..model.limits import MAX_ELEMENTS_PER_SPAN
 from ..tables import Table, check_number
@@ -33,23 +34,16 @@ def _parse_damping(b: Table, spans: tuple[float, ...], bridge_type: str | None):
         if d.has("alpha") or d.has("beta"):
             raise d.error("ratio", "give either ratio (with optional frequencies) or alpha and beta, not both")
         ratio = d.number("ratio", minimum=0.0)
-        if ratio >= 1:
-            # a ratio >= 1 is a critically damped or overdamped bridge, which does not vibrate
-            raise d.error(
-                "ratio",
-                f"a damping ratio is a fraction of critical damping (0.01 = 1 %; railway bridges have "
-                f"0.5-4 %, EN 1991-2 Table 6.6) and must be <= 0.999, got {ratio:g}; did you mean {ratio / 100:g}?",
-            )
         freqs = d.numbers("frequencies", None, unit="Hz", positive=True)
-        if freqs is not None and (len(freqs) != 2 or freqs[0] == freqs[1]):
-            raise d.error("frequencies", f"expected two different frequencies [f_a, f_b] in Hz, got {list(freqs)}")
         d.finish()
-        return RatioDamping(ratio, freqs, source="case file")
+        with d.building():  # the ratio below 1 and two different frequencies: RatioDamping's rules
+            return RatioDamping(ratio, cast("tuple[float, float] | None", freqs), source="case file")
     if d.has("alpha") or d.has("beta"):
         alpha = d.number("alpha", unit="1/s", minimum=0.0)
         beta = d.number("beta", unit="s", minimum=0.0)
         d.finish()
-        return RayleighDamping(alpha, beta)
+        with d.building():
+            return RayleighDamping(alpha, beta)
     d.allow("alpha", "beta", "ratio", "frequencies")
     d.finish()
     raise d.error(None, "expected alpha and beta (Rayleigh), or ratio (with optional frequencies)")
@@ -75,7 +69,7 @@ def parse_bridge(top: Table) -> Bridge:
     n_free = sum(a > 0 for a in overhangs)  # free ends, which a per-support array must not count
     rotation = _per_support(b, "support_rotational_stiffness", len(spans), {"free": None, "clamped": math.inf},
                             "a rotational stiffness > 0 in N m/rad", n_free)
-    point_masses = _parse_point_masses(b, overhangs[0] + sum(spans) + overhangs[1])
+    point_masses = _parse_point_masses(b)
     bridge_type = b.string("bridge_type", None, choices=BRIDGE_TYPES)
     element_length = b.number("element_length", None, unit="m", positive=True)
     area = b.number("A", None, unit="m^2", positive=True)
@@ -84,16 +78,15 @@ def parse_bridge(top: Table) -> Bridge:
     b.finish()
     if element_length is not None:
         _check_element_length(b, element_length, spans)
-    try:
+    with b.building():  # the physical rules (overhangs, supports, point masses on the deck) are Bridge's
         return Bridge(spans, E, I, mass, damping, support, element_length, bridge_type, area, factors, rotation,
                       point_masses, overhangs)
-    except ValueError as exc:
-        raise b.error(None, str(exc)) from None
 
 
 def _per_support(b: Table, key: str, n_spans: int, words: dict, number: str, n_free: int = 0) -> tuple:
     """A per-support key: one value for every support, or an array of one per support; each a
-    word of ``words`` (mapped to its value) or a finite number > 0 (``number`` describes it).
+    word of ``words`` (mapped to its value) or a finite number (``number`` describes it; that it
+    is > 0 is :class:`~railbridge.model.bridge.Bridge`'s rule).
     ``n_free``: free overhang ends, named in the message when the array counts them too."""
     raw = b.raw(key, None)
     if raw is None:
@@ -109,7 +102,7 @@ def _per_support(b: Table, key: str, n_spans: int, words: dict, number: str, n_f
     for i, v in enumerate(items):
         if isinstance(v, str) and v in words:
             out.append(words[v])
-        elif isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0:
+        elif isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v):
             out.append(float(v))
         else:
             allowed = ", ".join(f'"{w}"' for w in words)
@@ -127,13 +120,9 @@ def _parse_overhangs(b: Table, spans: tuple[float, ...]) -> tuple[float, float]:
                                    f"support), got {raw!r}")
     out = []
     L_max = max(spans)
-    for i, (v, side, L) in enumerate(zip(raw, ("left", "right"), (spans[0], spans[-1]))):
+    for i, v in enumerate(raw):  # at most the end span long: Bridge's rule
         key = f"overhangs[{i}]"
         a = check_number(v, b.error, key, unit="m", minimum=0.0)
-        if a > MAX_OVERHANG_RATIO * L * (1 + 1e-12):
-            raise b.error(key, f"the {side} overhang ({a:g} m) is longer than the end span it continues ({L:g} m): "
-                               "the deck's own weight would then lift that span's far bearing (a cantilever bridge: "
-                               "model its anchor span as a span); is it in m?")
         if 0 < a < L_max / MAX_ELEMENTS_PER_SPAN:
             raise b.error(key, f"an overhang of {a:g} m is shorter than the longest span / {MAX_ELEMENTS_PER_SPAN} "
                                f"({L_max / MAX_ELEMENTS_PER_SPAN:.3g} m): its element would make the stiffness matrix "
@@ -143,15 +132,13 @@ def _parse_overhangs(b: Table, spans: tuple[float, ...]) -> tuple[float, float]:
     return out[0], out[1]
 
 
-def _parse_point_masses(b: Table, length: float) -> tuple:
-    """``[[bridge.point_mass]]`` tables: ``x`` [m] on the deck and ``mass`` [kg]."""
+def _parse_point_masses(b: Table) -> tuple:
+    """``[[bridge.point_mass]]`` tables: ``x`` [m] on the deck (Bridge's rule) and ``mass`` [kg]."""
     out = []
     for t in b.tables("point_mass"):
         x = t.number("x", unit="m", minimum=0.0)
         m = t.number("mass", unit="kg", positive=True)
         t.finish()
-        if x > length + 1e-9:
-            raise t.error("x", f"x = {x:g} m is beyond the deck (0 to {length:g} m)")
         out.append((x, m))
     return tuple(out)
 

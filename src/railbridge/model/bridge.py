@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import FieldError
 from .eurocode import BRIDGE_TYPES, code_damping_ratio
 
 __all__ = [
@@ -50,9 +51,9 @@ class RayleighDamping:
 
     def __post_init__(self):
         if not (math.isfinite(self.alpha) and self.alpha >= 0):
-            raise ValueError(f"Rayleigh alpha must be a finite number >= 0, got {self.alpha}")
+            raise FieldError("alpha", f"Rayleigh alpha must be a finite number >= 0 1/s, got {self.alpha}")
         if not (math.isfinite(self.beta) and self.beta >= 0):
-            raise ValueError(f"Rayleigh beta must be a finite number >= 0, got {self.beta}")
+            raise FieldError("beta", f"Rayleigh beta must be a finite number >= 0 s, got {self.beta}")
 
     def ratio_at(self, frequency_hz):
         """Damping ratio [-] this matrix gives a mode of ``frequency_hz`` [Hz]."""
@@ -81,12 +82,20 @@ class RatioDamping:
     source: str = "user"
 
     def __post_init__(self):
-        if not (math.isfinite(self.ratio) and 0 <= self.ratio < 1):
-            raise ValueError(f"damping ratio must be in [0, 1), got {self.ratio}")
+        if not (math.isfinite(self.ratio) and self.ratio >= 0):
+            raise FieldError("ratio", f"a damping ratio must be a finite number >= 0, got {self.ratio}")
+        if self.ratio >= 1:
+            # a ratio >= 1 is a critically damped or overdamped bridge, which does not vibrate
+            raise FieldError(
+                "ratio",
+                f"a damping ratio is a fraction of critical damping (0.01 = 1 %; railway bridges have "
+                f"0.5-4 %, EN 1991-2 Table 6.6) and must be <= 0.999, got {self.ratio:g}; did you mean "
+                f"{self.ratio / 100:g}?",
+            )
         if self.frequencies is not None:
-            fa, fb = self.frequencies
-            if not (fa > 0 and fb > 0 and fa != fb):
-                raise ValueError(f"damping frequencies must be two different positive values, got {self.frequencies}")
+            f = tuple(self.frequencies)
+            if len(f) != 2 or not all(math.isfinite(v) and v > 0 for v in f) or f[0] == f[1]:
+                raise FieldError("frequencies", f"expected two different frequencies [f_a, f_b] > 0 in Hz, got {list(f)}")
 
     def rayleigh(self, f_a: float, f_b: float) -> RayleighDamping:
         """Coefficients matching ``ratio`` at ``f_a`` and ``f_b`` [Hz]."""
@@ -156,25 +165,26 @@ class Bridge:
         spans = tuple(float(s) for s in self.spans)
         object.__setattr__(self, "spans", spans)
         if not spans or any(not (math.isfinite(s) and s > 0) for s in spans):
-            raise ValueError(f"spans must be positive lengths in m, got {self.spans}")
+            raise FieldError("spans", f"spans must be positive lengths in m, got {self.spans}")
         object.__setattr__(self, "overhangs", _check_overhangs(self.overhangs, spans))
         for name in ("E", "I", "mass"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
-                raise ValueError(f"{name} must be a finite number > 0, got {v}")
+                raise FieldError(name, f"{name} must be a finite number > 0, got {v}")
         sup = tuple(self.support_stiffness) or (None,) * (len(spans) + 1)
         if len(sup) != len(spans) + 1:
-            raise ValueError(f"support_stiffness needs {len(spans) + 1} values (one per support), got {len(sup)}")
-        for k in sup:
+            raise FieldError("support_stiffness", f"support_stiffness needs {len(spans) + 1} values (one per "
+                                                  f"support), got {len(sup)}")
+        for i, k in enumerate(sup):
             if k is not None and not (math.isfinite(k) and k > 0):
-                raise ValueError(f"support stiffness must be > 0 N/m or rigid, got {k}")
+                raise FieldError(f"support_stiffness[{i}]", f'expected "rigid" (None) or a stiffness > 0 in N/m, got {k!r}')
         object.__setattr__(self, "support_stiffness", sup)
         if self.element_length is not None and not (self.element_length > 0):
-            raise ValueError(f"element_length must be > 0 m, got {self.element_length}")
+            raise FieldError("element_length", f"element_length must be > 0 m, got {self.element_length}")
         if self.A is not None and not (math.isfinite(self.A) and self.A > 0):
-            raise ValueError(f"A must be > 0 m^2, got {self.A}")
+            raise FieldError("A", f"A must be > 0 m^2, got {self.A}")
         if self.bridge_type is not None and self.bridge_type not in BRIDGE_TYPES:
-            raise ValueError(f"unknown bridge type {self.bridge_type!r}; expected one of {', '.join(BRIDGE_TYPES)}")
+            raise FieldError("bridge_type", f"unknown bridge type {self.bridge_type!r}; expected one of {', '.join(BRIDGE_TYPES)}")
         factors = tuple(tuple(float(v) for v in f) for f in self.span_factors)
         if factors and (len(factors) != len(spans) or any(len(f) != 3 for f in factors)):
             raise ValueError(f"span_factors needs one (E, I, mass) triple per span ({len(spans)}), got {self.span_factors!r}")
@@ -185,19 +195,21 @@ class Bridge:
         object.__setattr__(self, "span_factors", factors)
         rot = tuple(self.support_rotation) or (None,) * (len(spans) + 1)
         if len(rot) != len(spans) + 1:
-            raise ValueError(f"support_rotation needs {len(spans) + 1} values (one per support), got {len(rot)}")
-        for k in rot:
+            raise FieldError("support_rotational_stiffness", f"support_rotation needs {len(spans) + 1} values (one per "
+                                                             f"support), got {len(rot)}")
+        for i, k in enumerate(rot):
             if k is not None and not (k > 0):
-                raise ValueError(f"a rotational support stiffness must be > 0 N m/rad, inf (clamped) or None (free), got {k}")
+                raise FieldError(f"support_rotational_stiffness[{i}]", f'expected "free" (None), "clamped" (inf) or a '
+                                                                       f'rotational stiffness > 0 in N m/rad, got {k!r}')
         if all(k is None for k in rot):
             rot = ()
         object.__setattr__(self, "support_rotation", rot)
         pm = tuple((float(x), float(m)) for x, m in self.point_masses)
-        for x, m in pm:
+        for i, (x, m) in enumerate(pm):  # the order given (the case file's [[bridge.point_mass]])
             if not (math.isfinite(x) and -1e-9 <= x <= self.length + 1e-9):
-                raise ValueError(f"a point mass must be on the deck, 0 to {self.length:g} m, got x = {x!r}")
+                raise FieldError(f"point_mass[{i}].x", f"x = {x:g} m is beyond the deck (0 to {self.length:g} m)")
             if not (math.isfinite(m) and m > 0):
-                raise ValueError(f"a point mass must be > 0 kg, got {m!r}")
+                raise FieldError(f"point_mass[{i}].mass", f"a point mass must be > 0 kg, got {m!r}")
         object.__setattr__(self, "point_masses", tuple(sorted(pm)))
 
     @property
@@ -274,16 +286,18 @@ MAX_OVERHANG_RATIO = 1.0
 
 
 def _check_overhangs(value, spans: tuple[float, ...]) -> tuple[float, float]:
-    """``(left, right)`` overhangs [m] as floats, or ValueError."""
+    """``(left, right)`` overhangs [m] as floats, or FieldError."""
     try:
         left, right = (float(v) for v in value)
     except (TypeError, ValueError):
-        raise ValueError(f"overhangs must be two lengths [left, right] in m, got {value!r}") from None
-    for side, a, L in (("left", left, spans[0]), ("right", right, spans[-1])):
+        raise FieldError("overhangs", f"overhangs must be two lengths [left, right] in m, got {value!r}") from None
+    for i, (side, a, L) in enumerate((("left", left, spans[0]), ("right", right, spans[-1]))):
         if not (math.isfinite(a) and a >= 0):
-            raise ValueError(f"the {side} overhang must be a length >= 0 in m, got {a!r}")
+            raise FieldError(f"overhangs[{i}]", f"the {side} overhang must be a length >= 0 in m, got {a!r}")
         if a > MAX_OVERHANG_RATIO * L * (1 + 1e-12):
-            raise ValueError(
+            raise FieldError(
+                f"overhangs[{i}]",
                 f"the {side} overhang ({a:g} m) is longer than the end span it continues ({L:g} m): the deck's own "
-                f"weight would then lift that span's far bearing; model a cantilever bridge's anchor span as a span")
+                "weight would then lift that span's far bearing (a cantilever bridge: model its anchor span as a "
+                "span); is it in m?")
     return left, right

@@ -1,0 +1,114 @@
+"""Each rule once (issue 21, item 6): the physical rules live in the model dataclasses'
+``__post_init__``, which raise :class:`~railbridge.errors.FieldError` (a ValueError) naming
+the value at fault by its key path relative to the model's table; the case reader only adds
+the table's path and the file.  Checked here: a model built from Python gives the rule and
+the key, and the same value in a case file gives a CaseError at the full key path, in the
+file (the command line's message is checked in tests/test_bad_inputs.py).
+"""
+
+from __future__ import annotations
+
+import pytest
+import tomllib
+
+from railbridge.errors import CaseError, FieldError
+from railbridge.io.case_file import parse_case
+from railbridge.model.bridge import Bridge, RatioDamping, RayleighDamping
+
+D = RatioDamping(0.01)
+
+
+def bridge(**kw):
+    return Bridge((20.0, 25.0), 35e9, 0.5, 15000.0, kw.pop("damping", D), **kw)
+
+
+def field_error(build, key, *words):
+    with pytest.raises(FieldError) as exc:
+        build()
+    assert isinstance(exc.value, ValueError)  # the Python API refuses as before
+    assert exc.value.key == key, (exc.value.key, str(exc.value))
+    for w in words:
+        assert w in exc.value.message, (w, exc.value.message)
+    assert str(exc.value).startswith(f"{key}: ")
+    return exc.value
+
+
+@pytest.mark.parametrize("kw, key, words", [
+    ({"overhangs": (30.0, 0.0)}, "overhangs[0]", ["left overhang (30 m)", "longer than the end span", "(20 m)", "in m?"]),
+    ({"overhangs": (0.0, 26.0)}, "overhangs[1]", ["right overhang", "(25 m)"]),
+    ({"overhangs": (-1.0, 0.0)}, "overhangs[0]", [">= 0"]),
+    ({"overhangs": (1.0,)}, "overhangs", ["two lengths"]),
+    ({"point_masses": ((10.0, 5e3), (46.0, 5e3))}, "point_mass[1].x", ["46 m is beyond the deck (0 to 45 m)"]),
+    ({"point_masses": ((10.0, -5e3),)}, "point_mass[0].mass", ["> 0 kg"]),
+    ({"support_stiffness": (None, -1e9, None)}, "support_stiffness[1]", ['"rigid"', "> 0 in N/m"]),
+    ({"support_stiffness": (None, None)}, "support_stiffness", ["3 values"]),
+    ({"support_rotation": (0.0, None, None)}, "support_rotational_stiffness[0]", ['"clamped"', "> 0 in N m/rad"]),
+    ({"A": -1.0}, "A", ["> 0 m^2"]),
+    ({"bridge_type": "timber"}, "bridge_type", ["timber"]),
+])
+def test_bridge_rules_name_their_key(kw, key, words):
+    field_error(lambda: bridge(**kw), key, *words)
+
+
+def test_damping_rules_name_their_key():
+    field_error(lambda: RatioDamping(1.5), "ratio", "<= 0.999", "did you mean 0.015?")
+    field_error(lambda: RatioDamping(-0.01), "ratio", ">= 0")
+    field_error(lambda: RatioDamping(0.01, (2.0, 2.0)), "frequencies", "two different frequencies")
+    field_error(lambda: RatioDamping(0.01, (1.0, 2.0, 3.0)), "frequencies", "two different frequencies")  # type: ignore[arg-type]
+    field_error(lambda: RayleighDamping(-0.1, 0.0), "alpha", ">= 0")
+    field_error(lambda: RayleighDamping(0.1, -1e-4), "beta", ">= 0")
+
+
+def test_field_error_within_a_holding_model():
+    e = FieldError("ratio", "too big").within("damping")
+    assert isinstance(e, FieldError) and e.key == "damping.ratio" and e.message == "too big"
+
+
+CASE = """title = "rules"
+[bridge]
+spans = [20.0, 25.0]
+E = 35e9
+I = 0.5
+mass = 15000.0
+{bridge}
+[bridge.damping]
+{damping}
+[train]
+name = "ICE2"
+[analysis]
+dt = 0.001
+speeds_kmh = [250.0]
+"""
+
+
+def case_error(key, *words, bridge="", damping="ratio = 0.01"):
+    """The same rule in a case file: a CaseError at the full key path, in the file."""
+    with pytest.raises(CaseError) as exc:
+        parse_case(tomllib.loads(CASE.format(bridge=bridge, damping=damping)), source="rules.toml")
+    assert exc.value.key == key, (exc.value.key, str(exc.value))
+    assert exc.value.source == "rules.toml"
+    assert str(exc.value).startswith(f"rules.toml, key '{key}': ")
+    for w in words:
+        assert w in str(exc.value), (w, str(exc.value))
+
+
+@pytest.mark.parametrize("bridge, key, words", [
+    ("overhangs = [30.0, 0.0]", "bridge.overhangs[0]", ["longer than the end span", "in m?"]),
+    ("[[bridge.point_mass]]\nx = 10.0\nmass = 5e3\n[[bridge.point_mass]]\nx = 46.0\nmass = 5e3",
+     "bridge.point_mass[1].x", ["beyond the deck (0 to 45 m)"]),
+    ("support_stiffness = [1e9, -1e9, 1e9]", "bridge.support_stiffness[1]", ['"rigid"', "> 0 in N/m"]),
+    # one value for every support: the key itself
+    ("support_stiffness = 0.0", "bridge.support_stiffness", ['"rigid"', "> 0 in N/m"]),
+    ('support_rotational_stiffness = ["free", -5e9, "free"]', "bridge.support_rotational_stiffness[1]",
+     ['"clamped"', "> 0 in N m/rad"]),
+])
+def test_bridge_rules_in_a_case_file_name_the_full_key(bridge, key, words):
+    case_error(key, *words, bridge=bridge)
+
+
+@pytest.mark.parametrize("damping, key, words", [
+    ("ratio = 1.5", "bridge.damping.ratio", ["<= 0.999", "did you mean 0.015?"]),
+    ("ratio = 0.01\nfrequencies = [2.0, 2.0]", "bridge.damping.frequencies", ["two different frequencies"]),
+])
+def test_damping_rules_in_a_case_file_name_the_full_key(damping, key, words):
+    case_error(key, *words, damping=damping)
