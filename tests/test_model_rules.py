@@ -112,3 +112,29 @@ def test_bridge_rules_in_a_case_file_name_the_full_key(bridge, key, words):
 ])
 def test_damping_rules_in_a_case_file_name_the_full_key(damping, key, words):
     case_error(key, *words, damping=damping)
+
+
+def test_track_rules_name_their_key():
+    from railbridge.model.track import Rail, Track
+
+    field_error(lambda: Rail(rails=3), "rails", "1 or 2 rails")
+    field_error(lambda: Rail(rails=True), "rails", "1 or 2 rails")  # a boolean is no rail count
+    field_error(lambda: Track.from_parameters("II", {"d_s": 600.0}), "d_s", "600 m is no ballasted track", "in m")
+    # keys of [track.approach] are relative to [track], as for every error of the track
+    field_error(lambda: Track.from_parameters("III", approach={"K_sb": 8e7}), "approach.C_sb", "K_sb and C_sb together")
+    field_error(lambda: Track.from_parameters("I", approach={"K_sb": 8e7}), "approach.K_sb", "no sub-ballast")
+    field_error(lambda: Track.from_parameters("II", eccentricity=-1.0), "eccentricity", ">= 0 m")
+
+
+@pytest.mark.parametrize("track, key, words", [
+    ('model = "II"\nrails = 3', "track.rails", ["1 or 2 rails"]),
+    ('model = "II"\nd_s = 600.0', "track.d_s", ["no ballasted track", "in m"]),
+    ('model = "III"\n[track.approach]\nK_sb = 8e7', "track.approach.C_sb", ["K_sb and C_sb together"]),
+])
+def test_track_rules_in_a_case_file_name_the_full_key(track, key, words):
+    with pytest.raises(CaseError) as exc:
+        parse_case(tomllib.loads(CASE.format(bridge="", damping="ratio = 0.01") + "[track]\n" + track + "\n"),
+                   source="rules.toml")
+    assert exc.value.key == key and exc.value.source == "rules.toml", str(exc.value)
+    for w in words:
+        assert w in str(exc.value), (w, str(exc.value))

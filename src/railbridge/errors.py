@@ -67,7 +67,7 @@ class FieldError(ValueError):
     def within(self, prefix: str) -> "FieldError":
         """The same error with ``key`` under ``prefix`` (a model that holds this one: a
         :class:`~railbridge.model.track.Rail` error under ``"rail"``)."""
-        return type(self)(f"{prefix}.{self.key}", self.message)
+        return FieldError(f"{prefix}.{self.key}", self.message)
 
 
 class NotImplementedFeatureError(CaseError):

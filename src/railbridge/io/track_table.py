@@ -61,9 +61,7 @@ def parse_track(top: Table, base_dir: Path) -> tuple[Track | None, Irregularity 
             if r.has(k):
                 rail_kw[k] = r.number(k, unit=unit, minimum=0.0)
         r.finish()
-    rails = t.raw("rails", rails_default)
-    if rails not in (1, 2) or isinstance(rails, bool):
-        raise t.error("rails", f"expected 1 or 2 rails lumped into the plane model, got {rails!r}")
+    rails = t.raw("rails", rails_default)  # 1 or 2: Rail's rule
     approach_length = t.number("approach_length", DEFAULT_APPROACH_LENGTH, unit="m", minimum=0.0)
     kw = {
         "approach_length": approach_length,
@@ -86,17 +84,9 @@ def parse_track(top: Table, base_dir: Path) -> tuple[Track | None, Irregularity 
             raise t.error(exc.key.split(".")[-1], f"is not a parameter of track model {model}; its parameters are "
                           f"{', '.join(TRACK_DEFAULTS[model])}") from None
         raise
-    try:
+    with t.building():  # the rail count, the sleeper spacing, the approach layering: the model's rules
         track = Track.from_parameters(model, params, per_rail_seat=per_rail_seat, approach=approach,
                                       rail=Rail(rails=rails, **rail_kw), preset=preset_name, **kw)
-    except ValueError as exc:
-        from ..model.track import ApproachError, TrackParameterError
-
-        if isinstance(exc, ApproachError):
-            raise t.error(f"approach.{exc.key}", exc.message) from None
-        if isinstance(exc, TrackParameterError):
-            raise t.error(exc.key, exc.message) from None
-        raise t.error(None, str(exc)) from None
     _check_track_geometry(t, track)
     return track, irregularity
 

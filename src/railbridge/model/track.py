@@ -42,6 +42,8 @@ import math
 from dataclasses import dataclass, fields
 from typing import Literal, cast
 
+from ..errors import FieldError
+
 __all__ = [
     "Rail", "ContinuousSupport", "DiscreteSupport", "SubBallast", "Track", "TrackPreset", "TRACK_DEFAULTS",
     "TRACK_PRESETS", "APPROACH_KEYS", "ApproachError", "TrackParameterError", "approach_key_error",
@@ -102,8 +104,9 @@ class Rail:
 
     def __post_init__(self):
         _check_positive(self, allow_zero=("alpha", "beta"))
-        if self.rails not in (1, 2):
-            raise ValueError(f"rails must be 1 or 2, got {self.rails}")
+        if isinstance(self.rails, bool) or self.rails not in (1, 2):
+            # the [track] key ``rails`` (the rail's own values are [track.rail]'s)
+            raise FieldError("rails", f"expected 1 or 2 rails lumped into the plane model, got {self.rails!r}")
 
     @property
     def EI(self) -> float:
@@ -147,12 +150,8 @@ class ContinuousSupport:
         _check_positive(self, allow_zero=("C_bv", "C_bh", "K_bh"))
 
 
-class TrackParameterError(ValueError):
+class TrackParameterError(FieldError):
     """A track parameter out of its range; ``key`` is the parameter (a ``[track]`` key)."""
-
-    def __init__(self, key: str, message: str):
-        super().__init__(f"{key}: {message}")
-        self.key, self.message = key, message
 
 
 #: Shortest sleeper spacing [m]: concrete sleepers are 0.22-0.30 m wide at the base, so
@@ -308,11 +307,11 @@ class Track:
         if self.model == "II" and self.support.has_ballast_mass:
             raise ValueError("model II has no ballast mass; use model III")
         if not (math.isfinite(self.approach_length) and self.approach_length >= 0):
-            raise ValueError(f"approach_length must be >= 0 m, got {self.approach_length}")
+            raise FieldError("approach_length", f"approach_length must be >= 0 m, got {self.approach_length}")
         if not (math.isfinite(self.eccentricity) and self.eccentricity >= 0):
-            raise ValueError(f"eccentricity must be >= 0 m, got {self.eccentricity}")
+            raise FieldError("eccentricity", f"eccentricity must be >= 0 m, got {self.eccentricity}")
         if self.rail_element_length is not None and not self.rail_element_length > 0:
-            raise ValueError(f"rail_element_length must be > 0 m, got {self.rail_element_length}")
+            raise FieldError("rail_element_length", f"rail_element_length must be > 0 m, got {self.rail_element_length}")
         a = self.approach_support
         if a is not None:
             if type(a) is not type(self.support):
@@ -398,12 +397,13 @@ APPROACH_KEYS: dict[str, tuple[str, ...]] = {
 _SUB_BALLAST_KEYS = ("K_sb", "C_sb", "M_sb")
 
 
-class ApproachError(ValueError):
-    """An inconsistent approach description; ``key`` is the ``[track.approach]`` key at fault."""
+class ApproachError(FieldError):
+    """An inconsistent approach description at the ``[track.approach]`` key ``key``; its
+    :attr:`~railbridge.errors.FieldError.key` is ``"approach." + key`` (relative to
+    ``[track]``, as for every error of :meth:`Track.from_parameters`)."""
 
     def __init__(self, key: str, message: str):
-        super().__init__(f"{key}: {message}")
-        self.key, self.message = key, message
+        super().__init__(key if key.startswith("approach.") else f"approach.{key}", message)
 
 
 def approach_key_error(model: str, key: str) -> str | None:
