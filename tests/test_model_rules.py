@@ -138,3 +138,48 @@ def test_track_rules_in_a_case_file_name_the_full_key(track, key, words):
     assert exc.value.key == key and exc.value.source == "rules.toml", str(exc.value)
     for w in words:
         assert w in str(exc.value), (w, str(exc.value))
+
+
+def test_analysis_train_and_case_rules_name_their_key():
+    import dataclasses
+
+    from railbridge import library
+    from railbridge.model.analysis import Analysis, OutputPoint
+    from railbridge.model.case import Case
+    from railbridge.model.contact_law import HertzContact
+
+    field_error(lambda: Analysis(train_acceleration=9.81), "train_acceleration", "beyond any train", "in m/s^2?")
+    field_error(lambda: Analysis(speeds_kmh=(250.0, 200.0)), "speeds_kmh", "strictly increasing")
+    field_error(lambda: OutputPoint("a/b", 1.0), "name", "path separator")
+    field_error(lambda: HertzContact(460.0), "wheel_radius", "between 0.2 and 0.8")
+    ice2 = library.get_train("ICE2")
+    field_error(lambda: ice2.require_vehicles().scaled(wheel_mass=10.0), "wheel_mass", "sprung mass of axle 0 negative")
+    field_error(lambda: ice2.require_vehicles().scaled(stiffness=0.0), "stiffness", "stiffness factor must be > 0")
+    # the rules across tables are the Case's, at keys relative to the case file
+    case = Case("c", bridge(), ice2, Analysis(dt=0.001), (OutputPoint("a", 10.0),))
+    field_error(lambda: dataclasses.replace(case, outputs=(OutputPoint("a", 10.0), OutputPoint("b", 46.0))),
+                "output[1].x", "must lie on the deck, between 0 and 45 m; got 46 m")
+    field_error(lambda: dataclasses.replace(case, outputs=(OutputPoint("a", 10.0), OutputPoint("a", 20.0))),
+                "output[1].name", "duplicate output name 'a'")
+    field_error(lambda: dataclasses.replace(case, outputs=(OutputPoint("r", 10.0, "rail"),)),
+                "output[0].layer", "needs a track model")
+
+
+@pytest.mark.parametrize("extra, key, words", [
+    ("[analysis]\ntrain_acceleration = -9.81", "analysis.train_acceleration", ["beyond any train"]),
+    ('[[output]]\nname = "a"\nx = 10.0\n[[output]]\nname = "b"\nx = 46.0', "output[1].x", ["between 0 and 45 m"]),
+    ('[[output]]\nname = "a"\nx = 10.0\n[[output]]\nname = "a"\nx = 20.0', "output[1].name", ["duplicate"]),
+    ('[train]\nname = "ICE2"\nmodel = "sprung-mass"\ncontact = "hertz"\nwheel_radius = 460',
+     "train.wheel_radius", ["0.2 and 0.8"]),
+    ('[train]\nname = "ICE2"\nmodel = "sprung-mass"\n[train.vehicle_scale]\nwheel_mass = 10.0',
+     "train.vehicle_scale.wheel_mass", ["sprung mass of axle 0 negative"]),
+])
+def test_other_rules_in_a_case_file_name_the_full_key(extra, key, words):
+    data = tomllib.loads(CASE.format(bridge="", damping="ratio = 0.01"))
+    for name, table in tomllib.loads(extra).items():  # replaces or adds a table
+        data[name] = {**data[name], **table} if isinstance(table, dict) and name in data else table
+    with pytest.raises(CaseError) as exc:
+        parse_case(data, source="rules.toml")
+    assert exc.value.key == key and exc.value.source == "rules.toml", str(exc.value)
+    for w in words:
+        assert w in str(exc.value), (w, str(exc.value))

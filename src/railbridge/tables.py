@@ -59,26 +59,28 @@ class Table:
         return CaseError(message, key=_join(self.path, key) if key else (self.path or None), source=self.source)
 
     @contextmanager
-    def building(self) -> Iterator[None]:
+    def building(self, at: str | None = None) -> Iterator[None]:
         """Build models from this table's values inside: the rules are the models' own
         (``__post_init__``); a :class:`~railbridge.errors.FieldError` becomes a
         :class:`CaseError` at this table's path plus the error's key, in this file (an item
         ``key[i]`` of a key given as one value for all items at ``key``), any other
-        :class:`ValueError` (a rule without a key) one at this table."""
+        :class:`ValueError` (a rule without a key) one at this table.  ``at``: the keys of
+        the model are those of this table's sub-table ``at``."""
         try:
             yield
         except CaseError:
             raise
         except FieldError as exc:
             key, _, rest = exc.key.partition("[")
-            if rest and key in self.data and not isinstance(self.data[key], list):
+            data = self.data.get(at, {}) if at else self.data
+            if rest and isinstance(data, dict) and key in data and not isinstance(data[key], list):
                 # one value for every item (``support_stiffness = 1e9``): the key names it
                 key += rest.partition("]")[2]
             else:
                 key = exc.key
-            raise CaseError(exc.message, key=_join(self.path, key), source=self.source) from None
+            raise self.error(_join(at or "", key), exc.message) from None
         except ValueError as exc:
-            raise self.error(None, str(exc)) from None
+            raise self.error(at, str(exc)) from None
 
     # -- access ---------------------------------------------------------------------------
     def has(self, key: str) -> bool:

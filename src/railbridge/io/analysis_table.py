@@ -11,7 +11,7 @@ from typing import Any, cast
 from ..errors import CaseError
 from ..model.analysis import Analysis, Layer, OutputPoint, speed_range
 from ..model.bridge import Bridge
-from ..model.case import Case, layer_extent
+from ..model.case import Case
 from ..model.limits import FORCE_ENV, HARD_MAX_SPEEDS, MAX_SPEEDS, check_speed, force_requested, speed_count
 from ..model.track import Track
 from ..solvers import AUTO, SOLVERS
@@ -111,13 +111,7 @@ def parse_analysis(top: Table) -> Analysis:
         if unread:  # e.g. an integrator left in a file switched to the modal solver: harmless
             log.warning("%s: [analysis] %s not read by solver = %r (ignored)", a.source or "case",
                         ", ".join(unread), solver)
-    acc = a.number("train_acceleration", 0.0, unit="m/s^2")
-    from ..model.analysis import MAX_TRAIN_ACCELERATION
-
-    if abs(acc) > MAX_TRAIN_ACCELERATION:
-        raise a.error("train_acceleration", f"{acc:g} m/s^2 is beyond any train (emergency braking is about -1.5, "
-                                            f"starting about +1 m/s^2; at most +-{MAX_TRAIN_ACCELERATION:g} accepted): "
-                                            "is it in m/s^2?")
+    acc = a.number("train_acceleration", 0.0, unit="m/s^2")  # at most a train's: Analysis's rule
     forces = a.raw("internal_forces", True)
     if not isinstance(forces, bool):
         raise a.error("internal_forces", f"expected true or false, got {forces!r}")
@@ -129,7 +123,8 @@ def parse_analysis(top: Table) -> Analysis:
         make_integrator(integrator, params)
     except CaseError as exc:
         raise CaseError(exc.detail, key=exc.key, source=a.source) from None
-    return Analysis(integrator, params, dt, speeds, free, cutoff, solver, modes, acc, forces)
+    with a.building():
+        return Analysis(integrator, params, dt, speeds, free, cutoff, solver, modes, acc, forces)
 
 
 def _parse_modes(a: Table, solver: str) -> int | None:
@@ -155,19 +150,7 @@ def parse_outputs(top: Table, bridge: Bridge, track: Track | None) -> tuple[Outp
         x = o.number("x", unit="m")
         layer = o.string("layer", "deck", choices=("deck", "rail", "sleeper", "ballast"))
         o.finish()
-        try:
+        with o.building():  # the name (a label that names result files)
             outs.append(OutputPoint(name, x, cast(Layer, layer)))
-        except ValueError as exc:  # the name (a label that names result files)
-            raise o.error("name", str(exc)) from None
-    for i, p in enumerate(outs):
-        try:
-            lo, hi = layer_extent(bridge, track, p.layer)
-        except ValueError as exc:
-            raise top.error(f"output[{i}].layer", str(exc)) from None
-        if not lo - 1e-9 <= p.x <= hi + 1e-9:
-            raise top.error(f"output[{i}].x", f"must lie on the {p.layer}, between {lo:g} and {hi:g} m; got {p.x:g} m")
-    names = [p.name for p in outs]
-    for i, n in enumerate(names):
-        if n in names[:i]:
-            raise top.error(f"output[{i}].name", f"duplicate output name {n!r}")
+    # on its layer, and each name once: the Case's rules (parse_case builds it)
     return tuple(outs) or Case.midspan_outputs(bridge)

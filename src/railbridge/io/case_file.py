@@ -91,11 +91,9 @@ def parse_case(data: dict[str, Any], *, source: str | None = None, base_dir: str
             raise CaseError(exc.detail, key=exc.key, source=source) from None
         if not _MODELS[train_model].vehicles:
             contact = None  # no design train has vehicles: no contact to model
-    try:
+    with top.building():  # the rules across tables (outputs on their layer, each name once, ...) are Case's
         case = Case(title, bridge, train, analysis, outputs, train_model, track, irregularity, design, report, contact,
                     fatigue, uncertainty)
-    except ValueError as exc:
-        raise CaseError(str(exc), source=source) from None
     if analysis.solver != AUTO:  # the method named must cover the case (a light check: no numerics)
         SOLVERS[analysis.solver].check_scope(case, source)
     return case

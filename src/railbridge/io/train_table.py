@@ -48,11 +48,8 @@ def parse_train(top: Table, base_dir: Path, lenient: bool = False):
             return train, model, contact  # no data for its model: parse_case's for_check decides
         raise t.error("model", missing)
     if scale is not None:
-        try:
+        with t.building("vehicle_scale"):  # the factors' rules are Vehicles.scaled's
             train = train.with_vehicles(train.require_vehicles().scaled(**scale))
-        except ValueError as exc:
-            key = "wheel_mass" if "wheel_mass factor" in str(exc) else None
-            raise CaseError(str(exc), key="train.vehicle_scale" + (f".{key}" if key else ""), source=t.source) from None
         from ..model.train_plausibility import first_refusal  # the file was checked; the factors may spoil it
 
         refusal = first_refusal(train, model=model)
@@ -75,10 +72,8 @@ def _parse_contact(t: Table, model: str) -> HertzContact | None:
         with_vehicles = " or ".join(f'"{n}"' for n, m in _MODELS.items() if m.vehicles)
         raise t.error("contact", f"a contact law needs vehicles, but model = {model!r}; set model = {with_vehicles}, "
                       "or remove contact")
-    try:
+    with t.building():  # a wheel's radius: HertzContact's rule
         return HertzContact(radius)
-    except ValueError as exc:
-        raise t.error("wheel_radius", str(exc)) from None
 
 
 def _parse_vehicle_scale(t: Table, model: str) -> dict[str, float] | None:

@@ -8,6 +8,8 @@ from typing import Literal
 
 import numpy as np
 
+from ..errors import FieldError
+
 __all__ = ["OutputPoint", "Analysis", "Layer", "speed_range", "check_label"]
 
 #: The structural layers an output point can be on (rail, sleeper and ballast with a track).
@@ -47,7 +49,10 @@ class OutputPoint:
     layer: Layer = "deck"
 
     def __post_init__(self):
-        check_label(self.name, "the output name")
+        try:
+            check_label(self.name, "the output name")
+        except ValueError as exc:
+            raise FieldError("name", str(exc)) from None
 
 
 #: Longest output name: it becomes part of file names (``figures/envelope_<name>.png``), which
@@ -162,17 +167,20 @@ class Analysis:
 
     def __post_init__(self):
         if self.dt is not None and not (math.isfinite(self.dt) and self.dt > 0):
-            raise ValueError(f"dt must be > 0 s or None (automatic), got {self.dt}")
+            raise FieldError("dt", f"dt must be > 0 s or None (automatic), got {self.dt}")
         sp = np.asarray(self.speeds_kmh, dtype=float)
         if sp.size == 0 or np.any(~np.isfinite(sp)) or np.any(sp <= 0):
-            raise ValueError(f"speeds must be positive, got {self.speeds_kmh}")
+            raise FieldError("speeds_kmh", f"speeds must be positive, got {self.speeds_kmh}")
         if np.any(np.diff(sp) <= 0):
-            raise ValueError(f"speeds must be strictly increasing, got {self.speeds_kmh}")
+            raise FieldError("speeds_kmh", f"speeds must be strictly increasing, got {self.speeds_kmh}")
         if not (math.isfinite(self.free_vibration) and self.free_vibration >= 0):
-            raise ValueError(f"free_vibration must be >= 0 s, got {self.free_vibration}")
+            raise FieldError("free_vibration", f"free_vibration must be >= 0 s, got {self.free_vibration}")
         if self.cutoff_frequency is not None and not (self.cutoff_frequency > 0):
-            raise ValueError(f"cutoff_frequency must be > 0 Hz, got {self.cutoff_frequency}")
-        if not (math.isfinite(self.train_acceleration) and abs(self.train_acceleration) <= MAX_TRAIN_ACCELERATION):
-            raise ValueError(f"train_acceleration must be within +-{MAX_TRAIN_ACCELERATION:g} m/s^2, got {self.train_acceleration}")
+            raise FieldError("cutoff_frequency", f"cutoff_frequency must be > 0 Hz, got {self.cutoff_frequency}")
+        acc = self.train_acceleration
+        if not (math.isfinite(acc) and abs(acc) <= MAX_TRAIN_ACCELERATION):
+            raise FieldError("train_acceleration", f"{acc:g} m/s^2 is beyond any train (emergency braking is about "
+                                                   f"-1.5, starting about +1 m/s^2; at most +-{MAX_TRAIN_ACCELERATION:g} "
+                                                   "accepted): is it in m/s^2?")
         if self.modes is not None and (isinstance(self.modes, bool) or not isinstance(self.modes, int) or self.modes < 1):
-            raise ValueError(f"modes must be an integer >= 1 or None (automatic), got {self.modes!r}")
+            raise FieldError("modes", f"modes must be an integer >= 1 or None (automatic), got {self.modes!r}")

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+from ..errors import FieldError
+
 from .analysis import Analysis, OutputPoint
 from .bridge import Bridge
 from .contact_law import HertzContact
@@ -90,18 +92,24 @@ class Case:
             raise ValueError(f"Hertz contact needs vehicles (train_model 'sprung-mass' or 'multibody'), not {self.train_model!r}")
         if not self.outputs:
             raise ValueError("a case needs at least one output point")
+        # keys relative to the case file: the outputs are its [[output]] tables
+        for i, o in enumerate(self.outputs):
+            try:
+                lo, hi = self.layer_extent(o.layer)
+            except ValueError as exc:
+                raise FieldError(f"output[{i}].layer", str(exc)) from None
+            if not (lo - 1e-9 <= o.x <= hi + 1e-9):
+                raise FieldError(f"output[{i}].x", f"must lie on the {o.layer}, between {lo:g} and {hi:g} m; got "
+                                                   f"{o.x:g} m")
         names = [o.name for o in self.outputs]
-        if len(set(names)) != len(names):
-            raise ValueError(f"output names must be unique, got {names}")
+        for i, n in enumerate(names):
+            if n in names[:i]:
+                raise FieldError(f"output[{i}].name", f"duplicate output name {n!r}")
         if self.track is not None and self.track.deck_mass_includes_track and self.bridge.mass <= self.track.mass_per_metre:
             raise ValueError(
                 f"the deck mass ({self.bridge.mass:g} kg/m) is smaller than the modelled track "
                 f"({self.track.mass_per_metre:g} kg/m) it is said to include; set deck_mass_includes_track = false"
             )
-        for o in self.outputs:
-            lo, hi = self.layer_extent(o.layer)
-            if not (lo - 1e-9 <= o.x <= hi + 1e-9):
-                raise ValueError(f"output {o.name!r} at x = {o.x} m is outside the {o.layer} [{lo:g}, {hi:g}] m")
 
     @property
     def interaction(self) -> bool:

@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import FieldError
+
 __all__ = ["HertzContact", "CONTACT_LAWS", "DEFAULT_WHEEL_RADIUS"]
 
 #: Contact laws of the case-file format (``[train] contact``).
@@ -39,7 +41,7 @@ class HertzContact:
     def __post_init__(self):
         r = self.wheel_radius
         if isinstance(r, bool) or not isinstance(r, (int, float)) or not math.isfinite(r) or not 0.2 <= r <= 0.8:
-            raise ValueError(f"wheel_radius must be a wheel's radius in m, between 0.2 and 0.8, got {r!r}")
+            raise FieldError("wheel_radius", f"wheel_radius must be a wheel's radius in m, between 0.2 and 0.8, got {r!r}")
         object.__setattr__(self, "wheel_radius", float(r))
 
     @property

@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import FieldError
+
 __all__ = ["Vehicles", "GRAVITY"]
 
 #: Acceleration of gravity [m/s^2], the value used for the train data (reference trains.md).
@@ -44,12 +46,13 @@ def _frozen_f64(values, what: str) -> np.ndarray:
     return a
 
 
-def _factor(value, what: str, *, zero_ok: bool = False) -> float:
+def _factor(value, key: str, *, zero_ok: bool = False) -> float:
+    what = f"{key} factor"  # a FieldError at the key of [train.vehicle_scale]
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ValueError(f"{what} must be a number, got {value!r}")
+        raise FieldError(key, f"{what} must be a number, got {value!r}")
     value = float(value)
     if not math.isfinite(value) or value < 0 or (value == 0 and not zero_ok):
-        raise ValueError(f"{what} must be {'>= 0' if zero_ok else '> 0'}, got {value!r}")
+        raise FieldError(key, f"{what} must be {'>= 0' if zero_ok else '> 0'}, got {value!r}")
     return value
 
 
@@ -194,9 +197,9 @@ class Vehicles:
         ValueError
             A factor out of range, or a wheel-mass factor that makes a sprung mass negative.
         """
-        fw = _factor(wheel_mass, "wheel_mass factor")
-        fk = _factor(stiffness, "stiffness factor")
-        fc = _factor(damping, "damping factor", zero_ok=True)
+        fw = _factor(wheel_mass, "wheel_mass")
+        fk = _factor(stiffness, "stiffness")
+        fc = _factor(damping, "damping", zero_ok=True)
         total = self.total_mass
         mw = self.wheel_mass * fw
         mv = total - mw
@@ -204,7 +207,8 @@ class Vehicles:
         tol = 1e-12 * total
         if np.any(mv < -tol):
             i = int(np.argmax(mv < -tol))
-            raise ValueError(
+            raise FieldError(
+                "wheel_mass",
                 f"wheel_mass factor {fw:g} makes the sprung mass of axle {i} negative: "
                 f"{fw:g} x {self.wheel_mass[i]:g} kg > wheel_mass + sprung_mass = {total[i]:g} kg "
                 f"(the factor keeps each axle's total mass); the largest factor allowed is "
