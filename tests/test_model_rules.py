@@ -29,7 +29,7 @@ def field_error(build, key, *words):
     assert exc.value.key == key, (exc.value.key, str(exc.value))
     for w in words:
         assert w in exc.value.message, (w, exc.value.message)
-    assert str(exc.value).startswith(f"{key}: ")
+    assert str(exc.value).startswith(key)  # "key: message", or a message that starts with its key
     return exc.value
 
 
@@ -183,3 +183,13 @@ def test_other_rules_in_a_case_file_name_the_full_key(extra, key, words):
     assert exc.value.key == key and exc.value.source == "rules.toml", str(exc.value)
     for w in words:
         assert w in str(exc.value), (w, str(exc.value))
+
+
+def test_design_rules_name_their_key():
+    from railbridge.model.design import DesignSettings
+
+    e = field_error(lambda: DesignSettings(160.0, refine_kmh=1e-6), "refine_kmh", "at least 0.01 km/h")
+    assert str(e) == e.message  # the message names its key already: not twice
+    field_error(lambda: DesignSettings(160.0, classification_factor=1.2), "classification_factor", "1.33")
+    field_error(lambda: DesignSettings(160.0, mass_lower=2e4, mass_upper=1e4), "mass_lower", "below mass_upper")
+    field_error(lambda: DesignSettings(160.0, hslm_b=[[8.0, 10, 2.0]]), "hslm_b", "row 1", "below 7 m")

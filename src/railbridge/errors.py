@@ -61,7 +61,8 @@ class FieldError(ValueError):
     """
 
     def __init__(self, key: str, message: str):
-        super().__init__(f"{key}: {message}")
+        # "step_kmh must be > 0" names its key already; "ratio: a damping ratio is ..." not
+        super().__init__(message if message.startswith(key) else f"{key}: {message}")
         self.key, self.message = key, message
 
     def within(self, prefix: str) -> "FieldError":

@@ -47,14 +47,8 @@ def parse_design(top: Table) -> DesignSettings | None:
     if hslm_b is not None:
         kw["hslm_b"] = hslm_b
     d.finish()
-    try:
+    with d.building():  # the rules of the check's settings are DesignSettings'
         design = DesignSettings(**kw)
-    except ValueError as exc:
-        # the message names its key first where one key is at fault
-        msg = str(exc)
-        key = next((k for k in ("hslm_b", "classification_factor", "step_kmh", "refine_kmh", "start_speed_kmh")
-                    if msg.startswith(k)), None)
-        raise d.error(key, msg) from None
     if design.n_speeds > MAX_SPEEDS and not force_requested(None):
         raise d.error("step_kmh", f"step_kmh = {design.step_kmh:g} km/h gives {design.n_speeds} speeds per train, more "
                                   f"than {MAX_SPEEDS}: is it in km/h (typically 5)? For a deliberate big check use "

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from ..errors import FieldError
 from .limits import HARD_MAX_SPEEDS, MAX_SPEED_KMH, MIN_REFINE_KMH, speed_count
 from .train import LM71_ALPHAS
 
@@ -93,22 +94,22 @@ class DesignSettings:
 
     def __post_init__(self):
         if not (math.isfinite(self.line_speed_kmh) and self.line_speed_kmh > 0):
-            raise ValueError(f"line_speed_kmh must be > 0 km/h, got {self.line_speed_kmh}")
+            raise FieldError("line_speed_kmh", f"line_speed_kmh must be > 0 km/h, got {self.line_speed_kmh}")
         if self.track not in TRACK_FORMS:
-            raise ValueError(f"track must be one of {TRACK_FORMS}, got {self.track!r}")
+            raise FieldError("track", f"track must be one of {TRACK_FORMS}, got {self.track!r}")
         if not self.trains:
-            raise ValueError("trains must list at least one train")
+            raise FieldError("trains", "trains must list at least one train")
         if self.comfort_level not in COMFORT_LEVELS:
-            raise ValueError(f"comfort_level must be one of {COMFORT_LEVELS}, got {self.comfort_level!r}")
+            raise FieldError("comfort_level", f"comfort_level must be one of {COMFORT_LEVELS}, got {self.comfort_level!r}")
         if self.dynamic_analysis not in ("auto", "always"):
-            raise ValueError(f"dynamic_analysis must be 'auto' or 'always', got {self.dynamic_analysis!r}")
+            raise FieldError("dynamic_analysis", f"dynamic_analysis must be 'auto' or 'always', got {self.dynamic_analysis!r}")
         if not (math.isfinite(self.step_kmh) and self.step_kmh > 0):
-            raise ValueError(f"step_kmh must be > 0, got {self.step_kmh}")
+            raise FieldError("step_kmh", f"step_kmh must be > 0, got {self.step_kmh}")
         if not self.max_speed_kmh <= MAX_SPEED_KMH:
             raise ValueError(f"the maximum design speed 1.2 x {self.line_speed_kmh:g} = {self.max_speed_kmh:g} km/h is "
                              f"above {MAX_SPEED_KMH:g} km/h, beyond any railway; is line_speed_kmh in km/h?")
         if self.refine_kmh is not None and not (math.isfinite(self.refine_kmh) and self.refine_kmh >= MIN_REFINE_KMH):
-            raise ValueError(f"refine_kmh must be at least {MIN_REFINE_KMH:g} km/h (finer changes no result; "
+            raise FieldError("refine_kmh", f"refine_kmh must be at least {MIN_REFINE_KMH:g} km/h (finer changes no result; "
                              f"false: no refinement), got {self.refine_kmh:g}")
         if self.start_speed_kmh is None and self.max_speed_kmh <= START_SPEED_KMH:
             raise ValueError(
@@ -116,27 +117,27 @@ class DesignSettings:
                 f"the {START_SPEED_KMH:g} km/h (40 m/s) where EN 1991-2 6.4.6.2(3) starts the series of speeds: "
                 "give start_speed_kmh")
         if self.start_speed_kmh is not None and not 0 < self.start_speed_kmh < self.max_speed_kmh:
-            raise ValueError(f"start_speed_kmh must lie in (0, {self.max_speed_kmh:g}) km/h, got {self.start_speed_kmh}")
+            raise FieldError("start_speed_kmh", f"start_speed_kmh must lie in (0, {self.max_speed_kmh:g}) km/h, got {self.start_speed_kmh}")
         if self.n_speeds > HARD_MAX_SPEEDS:
-            raise ValueError(f"step_kmh = {self.step_kmh:g} km/h gives {self.n_speeds:.3g} speeds per train, more than "
+            raise FieldError("step_kmh", f"step_kmh = {self.step_kmh:g} km/h gives {self.n_speeds:.3g} speeds per train, more than "
                              f"{HARD_MAX_SPEEDS:.0e}: is it in km/h (typically 5)?")
         for name in ("mass_lower", "mass_upper"):
             v = getattr(self, name)
             if v is not None and not v > 0:
-                raise ValueError(f"{name} must be > 0 kg/m, got {v}")
+                raise FieldError(name, f"{name} must be > 0 kg/m, got {v}")
         if self.mass_lower is not None and self.mass_upper is not None and self.mass_lower >= self.mass_upper:
-            raise ValueError(f"mass_lower ({self.mass_lower:g}) must be below mass_upper ({self.mass_upper:g}) kg/m")
+            raise FieldError("mass_lower", f"mass_lower ({self.mass_lower:g}) must be below mass_upper ({self.mass_upper:g}) kg/m")
         if self.dynamic_factor not in DYNAMIC_FACTOR_NAMES:
-            raise ValueError(f"dynamic_factor must be \"phi2\" (carefully maintained track) or \"phi3\" (standard "
+            raise FieldError("dynamic_factor", f"dynamic_factor must be \"phi2\" (carefully maintained track) or \"phi3\" (standard "
                              f"maintenance, EN 1991-2 6.4.5.2(3)), got {self.dynamic_factor!r}")
         a = self.classification_factor
         if isinstance(a, bool) or not isinstance(a, (int, float)) or not any(abs(a - x) < 1e-9 for x in LM71_ALPHAS):
-            raise ValueError(f"classification_factor must be one of {', '.join(f'{x:.2f}' for x in LM71_ALPHAS)} "
+            raise FieldError("classification_factor", f"classification_factor must be one of {', '.join(f'{x:.2f}' for x in LM71_ALPHAS)} "
                              f"(EN 1991-2 6.3.2(3)), got {a!r}")
         object.__setattr__(self, "classification_factor", float(a))
         n = self.successive_spans
         if n is not None and (isinstance(n, bool) or not isinstance(n, int) or n < 1):
-            raise ValueError(f"successive_spans must be a whole number >= 1 (the simply supported spans in a row, "
+            raise FieldError("successive_spans", f"successive_spans must be a whole number >= 1 (the simply supported spans in a row, "
                              f"this one included), got {n!r}")
         if self.hslm_b is not None:
             object.__setattr__(self, "hslm_b", _hslm_b_table(self.hslm_b))
@@ -168,26 +169,26 @@ def _hslm_b_table(rows) -> tuple[tuple[float, int, float], ...]:
     try:
         rows = [tuple(r) for r in rows]
     except TypeError:
-        raise ValueError(f"hslm_b must be a list of [L, N, d] rows, got {rows!r}") from None
+        raise FieldError("hslm_b", f"hslm_b must be a list of [L, N, d] rows, got {rows!r}") from None
     if not rows:
-        raise ValueError("hslm_b needs at least one [L, N, d] row")
+        raise FieldError("hslm_b", "hslm_b needs at least one [L, N, d] row")
     out = []
     for i, r in enumerate(rows):
         if len(r) != 3 or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in r):
-            raise ValueError(f"hslm_b row {i + 1}: expected [L in m, N, d in m], got {list(r)!r}")
+            raise FieldError("hslm_b", f"hslm_b row {i + 1}: expected [L in m, N, d in m], got {list(r)!r}")
         L, N, d = r
         lo, hi = HSLM_B_FORCES
         if not (math.isfinite(L) and 0 < L < 7.0):
-            raise ValueError(f"hslm_b row {i + 1}: the span L must lie in (0, 7) m (HSLM-B is for spans below 7 m, "
+            raise FieldError("hslm_b", f"hslm_b row {i + 1}: the span L must lie in (0, 7) m (HSLM-B is for spans below 7 m, "
                              f"EN 1991-2 6.4.6.1.1), got {L!r}")
         if float(N) != int(N) or not lo <= N <= hi:
-            raise ValueError(f"hslm_b row {i + 1}: N must be a whole number of {lo}-{hi} point forces "
+            raise FieldError("hslm_b", f"hslm_b row {i + 1}: N must be a whole number of {lo}-{hi} point forces "
                              f"(EN 1991-2 Figure 6.14), got {N!r}")
         if not HSLM_B_SPACING[0] <= d <= HSLM_B_SPACING[1]:
-            raise ValueError(f"hslm_b row {i + 1}: the spacing d must lie in {HSLM_B_SPACING[0]:g}-"
+            raise FieldError("hslm_b", f"hslm_b row {i + 1}: the spacing d must lie in {HSLM_B_SPACING[0]:g}-"
                              f"{HSLM_B_SPACING[1]:g} m (EN 1991-2 Figure 6.14), got {d!r}")
         out.append((float(L), int(N), float(d)))
     spans = [r[0] for r in out]
     if any(b <= a for a, b in zip(spans, spans[1:])):
-        raise ValueError(f"hslm_b rows must be in ascending order of span, each span once, got {spans}")
+        raise FieldError("hslm_b", f"hslm_b rows must be in ascending order of span, each span once, got {spans}")
     return tuple(out)
