@@ -193,3 +193,16 @@ def test_design_rules_name_their_key():
     field_error(lambda: DesignSettings(160.0, classification_factor=1.2), "classification_factor", "1.33")
     field_error(lambda: DesignSettings(160.0, mass_lower=2e4, mass_upper=1e4), "mass_lower", "below mass_upper")
     field_error(lambda: DesignSettings(160.0, hslm_b=[[8.0, 10, 2.0]]), "hslm_b", "row 1", "below 7 m")
+
+
+def test_fatigue_rules_name_their_key():
+    from railbridge import library
+    from railbridge.model.fatigue import FatigueDetail, FatigueSettings, SNCurve, TrafficEntry, en1993_direct
+
+    field_error(lambda: SNCurve(71e6, knee_cycles=1e6), "knee_cycles", "must exceed 2e+06")
+    field_error(lambda: SNCurve(71e6, cutoff_cycles=3e6), "cutoff_cycles", "beyond knee_cycles")
+    detail = FatigueDetail("flange", 10.0, "moment", 10.0, en1993_direct(71.0))
+    traffic = TrafficEntry(library.get_train("ICE2"), 250.0, 10.0)
+    field_error(lambda: FatigueSettings((detail, detail), (traffic,)), "detail[1].name", "duplicate detail name")
+    field_error(lambda: FatigueSettings((detail,), ()), "traffic", "at least one [[fatigue.traffic]]")
+    field_error(lambda: TrafficEntry(traffic.train, 250.0, 0.0), "per_day", "> 0")

@@ -29,19 +29,8 @@ def parse_fatigue(top: Table, base_dir: Path, bridge: Bridge, outputs: tuple[Out
     details = tuple(_detail(t, bridge, outputs) for t in f.tables("detail"))
     traffic = tuple(_traffic(t, base_dir, train_model) for t in f.tables("traffic"))
     f.finish()
-    if not details:
-        raise f.error("detail", "give at least one [[fatigue.detail]] (the section, its stress per unit moment or "
-                                "shear and its detail category)")
-    if not traffic:
-        raise f.error("traffic", "give at least one [[fatigue.traffic]] train (train, speed_kmh, per_day)")
-    names = [d.name for d in details]
-    for i, n in enumerate(names):
-        if n in names[:i]:
-            raise f.error(f"detail[{i}].name", f"duplicate detail name {n!r}")
-    try:
+    with f.building():  # at least one detail and one train, each detail name once: FatigueSettings' rules
         return FatigueSettings(details, traffic, years, days, gamma_Ff)
-    except ValueError as exc:
-        raise f.error(None, str(exc)) from None
 
 
 def _detail(t: Table, bridge: Bridge, outputs) -> FatigueDetail:
@@ -70,10 +59,8 @@ def _detail(t: Table, bridge: Bridge, outputs) -> FatigueDetail:
     curve = _curve(t, effect)
     gamma_Mf = t.number("gamma_Mf", 1.35, minimum=1.0)
     t.finish()
-    try:
+    with t.building():
         return FatigueDetail(name, x, effect, stress, curve, gamma_Mf, point)
-    except ValueError as exc:
-        raise t.error(None, str(exc)) from None
 
 
 def _stress_per_unit(t: Table, effect: str) -> float:
@@ -117,12 +104,8 @@ def _curve(t: Table, effect: str) -> SNCurve:
         cutoff = None
     else:
         cutoff = t.number("cutoff_cycles", 1.0e8, unit="cycles (or false)", positive=True)
-    try:
+    with t.building():  # the knee and the cut-off beyond the category's cycles: SNCurve's rules
         return SNCurve(category * 1e6, m1, m2, knee, cutoff, f"user curve, {category:g} MPa at 2e6 cycles")
-    except ValueError as exc:
-        msg = str(exc)
-        key = next((k for k in user_keys if msg.startswith(k)), None)
-        raise t.error(key, msg) from None
 
 
 def _traffic(t: Table, base_dir: Path, train_model: str) -> TrafficEntry:
@@ -147,4 +130,5 @@ def _traffic(t: Table, base_dir: Path, train_model: str) -> TrafficEntry:
     speed = check_speed(t.raw("speed_kmh", required=True), t.error, "speed_kmh")
     per_day = t.number("per_day", unit="passages per day", positive=True)
     t.finish()
-    return TrafficEntry(train, speed, per_day, name)
+    with t.building():
+        return TrafficEntry(train, speed, per_day, name)

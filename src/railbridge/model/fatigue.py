@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from ..errors import FieldError
 from .train import Train
 
 __all__ = ["SNCurve", "FatigueDetail", "TrafficEntry", "FatigueSettings", "SN_CURVES", "EFFECTS",
@@ -72,23 +73,28 @@ class SNCurve:
         for key in ("reference_range", "m1", "knee_cycles"):
             v = getattr(self, key)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not (math.isfinite(v) and v > 0):
-                raise ValueError(f"{key} must be a finite number > 0, got {v!r}")
+                # the reference range is the category of a case file's [[fatigue.detail]]
+                raise FieldError("category" if key == "reference_range" else key,
+                                 f"{key} must be a finite number > 0, got {v!r}")
             object.__setattr__(self, key, float(v))
         if self.m2 is not None:
             if isinstance(self.m2, bool) or not (math.isfinite(self.m2) and self.m2 > 0):
-                raise ValueError(f"m2 must be a finite number > 0 or None, got {self.m2!r}")
+                raise FieldError("m2", f"m2 must be a finite number > 0 or None, got {self.m2!r}")
             object.__setattr__(self, "m2", float(self.m2))
             if not self.knee_cycles > N_C:
                 # the curve is anchored at N_C on its first slope: a knee at or below 2e6 cycles
                 # would put the category on the second slope
-                raise ValueError(f"knee_cycles must exceed {N_C:g} (the category's cycles), got {self.knee_cycles:g}")
+                raise FieldError("knee_cycles", f"knee_cycles must exceed {N_C:g} (the category's cycles), got "
+                                                f"{self.knee_cycles:g}")
         if self.cutoff_cycles is not None:
             c = self.cutoff_cycles
             if isinstance(c, bool) or not (math.isfinite(c) and c > N_C):
-                raise ValueError(f"cutoff_cycles must be a finite number > {N_C:g} cycles or None, got {c!r}")
+                raise FieldError("cutoff_cycles", f"cutoff_cycles must be a finite number > {N_C:g} cycles or None, "
+                                                  f"got {c!r}")
             object.__setattr__(self, "cutoff_cycles", float(c))
             if self.m2 is not None and not c > self.knee_cycles:
-                raise ValueError(f"cutoff_cycles ({c:g}) must lie beyond knee_cycles ({self.knee_cycles:g})")
+                raise FieldError("cutoff_cycles", f"cutoff_cycles ({c:g}) must lie beyond knee_cycles "
+                                                  f"({self.knee_cycles:g})")
 
     @property
     def knee_range(self) -> float:
@@ -167,13 +173,13 @@ class FatigueDetail:
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name:
-            raise ValueError("a fatigue detail needs a name")
+            raise FieldError("name", "a fatigue detail needs a name")
         if self.effect not in EFFECTS:
-            raise ValueError(f"effect must be one of {', '.join(EFFECTS)}, got {self.effect!r}")
+            raise FieldError("effect", f"effect must be one of {', '.join(EFFECTS)}, got {self.effect!r}")
         if not (math.isfinite(self.stress_per_unit) and self.stress_per_unit > 0):
-            raise ValueError(f"stress_per_unit must be > 0, got {self.stress_per_unit!r}")
+            raise FieldError("stress_per_unit", f"stress_per_unit must be > 0, got {self.stress_per_unit!r}")
         if not (math.isfinite(self.gamma_Mf) and self.gamma_Mf >= 1.0):
-            raise ValueError(f"gamma_Mf must be >= 1 (EN 1993-1-9 Table 3.1: 1.0-1.35), got {self.gamma_Mf!r}")
+            raise FieldError("gamma_Mf", f"gamma_Mf must be >= 1 (EN 1993-1-9 Table 3.1: 1.0-1.35), got {self.gamma_Mf!r}")
 
 
 @dataclass(frozen=True)
@@ -198,9 +204,9 @@ class TrafficEntry:
 
     def __post_init__(self):
         if not (math.isfinite(self.speed_kmh) and self.speed_kmh > 0):
-            raise ValueError(f"speed_kmh must be > 0, got {self.speed_kmh!r}")
+            raise FieldError("speed_kmh", f"speed_kmh must be > 0, got {self.speed_kmh!r}")
         if not (math.isfinite(self.per_day) and self.per_day > 0):
-            raise ValueError(f"per_day must be > 0, got {self.per_day!r}")
+            raise FieldError("per_day", f"per_day must be > 0, got {self.per_day!r}")
 
 
 @dataclass(frozen=True)
@@ -229,21 +235,24 @@ class FatigueSettings:
     def __post_init__(self):
         object.__setattr__(self, "details", tuple(self.details))
         object.__setattr__(self, "traffic", tuple(self.traffic))
+        # keys of the case file's [fatigue] table
         if not self.details:
-            raise ValueError("[fatigue] needs at least one [[fatigue.detail]]")
+            raise FieldError("detail", "give at least one [[fatigue.detail]] (the section, its stress per unit moment "
+                                       "or shear and its detail category)")
         if not self.traffic:
-            raise ValueError("[fatigue] needs at least one [[fatigue.traffic]] train")
+            raise FieldError("traffic", "give at least one [[fatigue.traffic]] train (train, speed_kmh, per_day)")
         names = [d.name for d in self.details]
-        if len(set(names)) != len(names):
-            raise ValueError(f"detail names must be unique, got {names}")
+        for i, n in enumerate(names):
+            if n in names[:i]:
+                raise FieldError(f"detail[{i}].name", f"duplicate detail name {n!r}")
         for key in ("design_life_years", "days_per_year"):
             v = getattr(self, key)
             if not (math.isfinite(v) and v > 0):
-                raise ValueError(f"{key} must be > 0, got {v!r}")
+                raise FieldError(key, f"{key} must be > 0, got {v!r}")
         if self.days_per_year > 366:
-            raise ValueError(f"days_per_year must be at most 366, got {self.days_per_year:g}")
+            raise FieldError("days_per_year", f"days_per_year must be at most 366, got {self.days_per_year:g}")
         if not (math.isfinite(self.gamma_Ff) and self.gamma_Ff >= 1.0):
-            raise ValueError(f"gamma_Ff must be >= 1, got {self.gamma_Ff!r}")
+            raise FieldError("gamma_Ff", f"gamma_Ff must be >= 1, got {self.gamma_Ff!r}")
 
     @property
     def life_days(self) -> float:
