@@ -328,7 +328,7 @@ def test_parse_cosine():
          "wavelength_min / 10"),
         ('kind = "random"\npsd = "german-low"\nseed = 1\nstart = 10.0\nend = 5.0', "track.irregularity.end",
          "must be > start"),
-        ('kind = "points"\nx = [0.0, 1.0, 2.0]\nr = [0.0, 0.001, 0.002]', "track.irregularity.r",
+        ('kind = "points"\nx = [0.0, 1.0, 2.0]\nr = [0.0, 0.001, 0.002]', "track.irregularity.r[2]",
          "start and end at 0"),
         ('kind = "points"\nx = [0.0, 1.0, 1.0]\nr = [0.0, 0.001, 0.0]', "track.irregularity.x[2]",
          "strictly increasing"),

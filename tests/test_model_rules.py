@@ -206,3 +206,17 @@ def test_fatigue_rules_name_their_key():
     field_error(lambda: FatigueSettings((detail, detail), (traffic,)), "detail[1].name", "duplicate detail name")
     field_error(lambda: FatigueSettings((detail,), ()), "traffic", "at least one [[fatigue.traffic]]")
     field_error(lambda: TrafficEntry(traffic.train, 250.0, 0.0), "per_day", "> 0")
+
+
+def test_irregularity_rules_name_their_key():
+    from railbridge.model.irregularity import CosineIrregularity, PointsIrregularity, RandomIrregularity
+    from railbridge.model.track_spectra import TableSpectrum
+
+    field_error(lambda: CosineIrregularity(wavelength=2.0, amplitude=0.0, start=0.0), "amplitude", "a dip")
+    field_error(lambda: PointsIrregularity(x=[0.0, 1.0, 1.0], r=[0.0, 1e-3, 0.0]), "x[2]", "strictly increasing")
+    field_error(lambda: PointsIrregularity(x=[0.0, 1.0, 2.0], r=[0.0, 1e-3, 2e-3]), "r[2]", "start and end at 0")
+    field_error(lambda: PointsIrregularity(x=[0.0, 1.0, 2.0], r=[0.0, 0.0]), "r", "as many values as x (3)")
+    field_error(lambda: RandomIrregularity("german-low", seed=1, start=10.0, end=5.0), "end", "must be > start")
+    field_error(lambda: RandomIrregularity("german-low", seed=1, spacing=0.5), "spacing", "wavelength_min / 10")
+    field_error(lambda: RandomIrregularity(TableSpectrum([0.05, 3.0], [1e-6, 1e-8]), seed=1), "wavelength_min",
+                "outside the PSD table")

@@ -41,7 +41,6 @@ import numpy as np
 
 from ..errors import CaseError, NotImplementedFeatureError
 from ..model.irregularity import (
-    MIN_SAMPLES_PER_WAVELENGTH,
     SPECTRA,
     CosineIrregularity,
     Irregularity,
@@ -172,21 +171,15 @@ def parse_irregularity(t: Table, base_dir: Path) -> Irregularity | None:
     if kind == "none":
         return None
     parse = {"cosine": _cosine, "points": _points, "random": _random}[kind]
-    try:
+    with t.building():  # the irregularities' rules (a points profile from 0 to 0, the band, ...) are the model's
         irr = parse(t, base_dir)
-    except ValueError as exc:
-        if isinstance(exc, CaseError):
-            raise
-        raise t.error(None, str(exc)) from None
     t.finish()
     return irr
 
 
 def _cosine(t: Table, base_dir: Path) -> CosineIrregularity:
     wavelength = t.number("wavelength", unit="m", positive=True)
-    amplitude = t.number("amplitude", unit="m")
-    if amplitude == 0:
-        raise t.error("amplitude", "must not be 0 (peak r in m: > 0 a dip, < 0 a bump; positive downward)")
+    amplitude = t.number("amplitude", unit="m")  # not 0: CosineIrregularity's rule
     start = t.number("start", unit="m")
     count = t.integer("count", 1, minimum=1)
     return CosineIrregularity(wavelength=wavelength, amplitude=amplitude, start=start, count=count)
@@ -212,15 +205,8 @@ def _points(t: Table, base_dir: Path) -> PointsIrregularity:
         raise t.error(None, "kind 'points' needs file, or both x and r (arrays in m)")
     xs = t.numbers("x", unit="m")
     rs = t.numbers("r", unit="m")
-    if len(xs) != len(rs):
-        raise t.error("r", f"must have as many values as x ({len(xs)}), got {len(rs)}")
-    for i in range(1, len(xs)):
-        if xs[i] <= xs[i - 1]:
-            raise t.error(f"x[{i}]", f"x must be strictly increasing; {xs[i]:g} m follows {xs[i - 1]:g} m")
-    try:
-        return PointsIrregularity(x=xs, r=rs, scale=scale, interpolation=interp)
-    except ValueError as exc:
-        raise t.error("r" if "start and end at 0" in str(exc) else None, str(exc)) from None
+    # as many r as x, x increasing, r from 0 to 0: PointsIrregularity's rules (parse_irregularity)
+    return PointsIrregularity(x=xs, r=rs, scale=scale, interpolation=interp)
 
 
 def _random(t: Table, base_dir: Path) -> RandomIrregularity:
@@ -235,21 +221,12 @@ def _random(t: Table, base_dir: Path) -> RandomIrregularity:
             raise t.error(key, f"is read with psd = \"{needs}\" only, but psd = {psd!r}: remove it, or set "
                                f"psd = \"{needs}\"")
     seed = t.integer("seed", minimum=0)
+    # end after start, the band and the spacing that resolves it: RandomIrregularity's rules
     start = t.number("start", None, unit="m")
     end = t.number("end", None, unit="m")
-    if start is not None and end is not None and not end > start:
-        raise t.error("end", f"must be > start ({start:g} m), got {end:g}")
     lmin = t.number("wavelength_min", 1.0, unit="m", positive=True)
     lmax = t.number("wavelength_max", 80.0, unit="m", positive=True)
-    if not lmax > lmin:
-        raise t.error("wavelength_max", f"must be > wavelength_min ({lmin:g} m), got {lmax:g}")
     spacing = t.number("spacing", None, unit="m", positive=True)
-    if spacing is not None and spacing > lmin / MIN_SAMPLES_PER_WAVELENGTH:
-        raise t.error(
-            "spacing",
-            f"must be <= wavelength_min / {MIN_SAMPLES_PER_WAVELENGTH} ({lmin / MIN_SAMPLES_PER_WAVELENGTH:g} m), "
-            f"got {spacing:g}",
-        )
     taper = t.number("taper", 5.0, unit="m", positive=True)
     n_waves = t.integer("n_waves", 2000, minimum=1)
     scale = t.number("scale", 1.0, minimum=0.0)
@@ -258,8 +235,6 @@ def _random(t: Table, base_dir: Path) -> RandomIrregularity:
         spectrum = _psd_table(t)
     elif psd == "file":
         spectrum = _psd_file(t, base_dir)
-    if isinstance(spectrum, TableSpectrum):
-        _check_band(t, spectrum, lmin, lmax)
     return RandomIrregularity(
         psd=spectrum, seed=seed, start=start, end=end, wavelength_min=lmin, wavelength_max=lmax,
         spacing=spacing, taper=taper, n_waves=n_waves, scale=scale,
@@ -335,15 +310,3 @@ def _psd_file(t: Table, base_dir: Path) -> TableSpectrum:
         return TableSpectrum(w, S, name="file", source=str(path))
     except ValueError as exc:
         raise CaseError(str(exc), key=key, source=str(path)) from None
-
-
-def _check_band(t: Table, spectrum: TableSpectrum, lmin: float, lmax: float) -> None:
-    """The synthesised band [2 pi / lmax, 2 pi / lmin] must lie inside the table."""
-    lo, hi = spectrum.range
-    for key, w, ok in (("wavelength_min", 2 * math.pi / lmin, 2 * math.pi / lmin <= hi * (1 + 1e-9)),
-                       ("wavelength_max", 2 * math.pi / lmax, 2 * math.pi / lmax >= lo * (1 - 1e-9))):
-        if not ok:
-            raise t.error(key, f"the band {lmin:g} to {lmax:g} m reaches {w:.4g} rad/m, outside the PSD table "
-                               f"({lo:.4g} to {hi:.4g} rad/m, i.e. wavelengths {2 * math.pi / hi:.4g} to "
-                               f"{2 * math.pi / lo:.4g} m; zero outside it): set wavelength_min and wavelength_max "
-                               f"inside the table, or extend it")

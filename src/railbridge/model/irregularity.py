@@ -41,6 +41,7 @@ from typing import ClassVar
 
 import numpy as np
 
+from ..errors import FieldError
 from .profile import Profile
 from .track_spectra import FRA_CLASS_SPEED_KMH, SPECTRA, UNAVAILABLE_SPECTRA, FRASpectrum, TableSpectrum, TrackSpectrum
 
@@ -78,22 +79,22 @@ MIN_SAMPLES_PER_WAVELENGTH = 10
 
 def _number(value, what: str, unit: str, *, positive=False, minimum=None, nonzero=False) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ValueError(f"{what} must be a number [{unit}], got {value!r}")
+        raise FieldError(what, f"{what} must be a number [{unit}], got {value!r}")
     v = float(value)
     if not math.isfinite(v):
-        raise ValueError(f"{what} must be finite, got {v!r}")
+        raise FieldError(what, f"{what} must be finite, got {v!r}")
     if positive and not v > 0:
-        raise ValueError(f"{what} must be > 0 {unit}, got {v:g}")
+        raise FieldError(what, f"{what} must be > 0 {unit}, got {v:g}")
     if minimum is not None and v < minimum:
-        raise ValueError(f"{what} must be >= {minimum:g} {unit}, got {v:g}")
-    if nonzero and v == 0:
-        raise ValueError(f"{what} must not be 0")
+        raise FieldError(what, f"{what} must be >= {minimum:g} {unit}, got {v:g}")
+    if nonzero and v == 0:  # the cosine's amplitude
+        raise FieldError(what, f"{what} must not be 0 (peak r in m: > 0 a dip, < 0 a bump; positive downward)")
     return v
 
 
 def _integer(value, what: str, *, minimum: int) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ValueError(f"{what} must be an integer >= {minimum}, got {value!r}")
+        raise FieldError(what, f"{what} must be an integer >= {minimum}, got {value!r}")
     return int(value)
 
 
@@ -292,23 +293,23 @@ class PointsIrregularity(Irregularity):
         if x.ndim != 1 or r.ndim != 1:
             raise ValueError(f"x and r must be 1-D sequences{where}")
         if x.size != r.size:
-            raise ValueError(f"x and r must have the same length{where}, got {x.size} and {r.size}")
+            raise FieldError("r", f"must have as many values as x ({x.size}){where}, got {r.size}")
         if x.size < 2:
             raise ValueError(f"a points profile needs at least 2 points{where}, got {x.size}")
         for name, a in (("x", x), ("r", r)):
             if not np.all(np.isfinite(a)):
                 i = int(np.argmax(~np.isfinite(a)))
-                raise ValueError(f"{name}[{i}] must be finite{where}, got {a[i]!r}")
+                raise FieldError(f"{name}[{i}]", f"{name}[{i}] must be finite{where}, got {a[i]!r}")
         steps = np.diff(x)
         if np.any(steps <= 0):
             i = int(np.argmax(steps <= 0)) + 1
-            raise ValueError(
-                f"x must be strictly increasing{where}; x[{i}] = {x[i]:g} m follows x[{i - 1}] = {x[i - 1]:g} m"
+            raise FieldError(
+                f"x[{i}]", f"x must be strictly increasing{where}; x[{i}] = {x[i]:g} m follows x[{i - 1}] = {x[i - 1]:g} m"
             )
         for i in (0, x.size - 1):
             if abs(r[i]) > END_TOLERANCE:
-                raise ValueError(
-                    f"r[{i}] = {r[i]:g} m at x = {x[i]:g} m{where}: the profile must start and end at 0 "
+                raise FieldError(
+                    f"r[{i}]", f"r[{i}] = {r[i]:g} m at x = {x[i]:g} m{where}: the profile must start and end at 0 "
                     f"so that wheels do not meet a step (|r| <= {END_TOLERANCE:g} m at both ends)"
                 )
         object.__setattr__(self, "x", tuple(float(v) for v in x))
@@ -415,28 +416,29 @@ class RandomIrregularity(Irregularity):
             if v is not None:
                 object.__setattr__(self, name, _number(v, name, "m"))
         if self.start is not None and self.end is not None and not self.end > self.start:
-            raise ValueError(f"end ({self.end:g} m) must be > start ({self.start:g} m)")
+            raise FieldError("end", f"must be > start ({self.start:g} m), got {self.end:g}")
         lmin = _number(self.wavelength_min, "wavelength_min", "m", positive=True)
         lmax = _number(self.wavelength_max, "wavelength_max", "m", positive=True)
         if not lmax > lmin:
-            raise ValueError(f"wavelength_max ({lmax:g} m) must be > wavelength_min ({lmin:g} m)")
+            raise FieldError("wavelength_max", f"must be > wavelength_min ({lmin:g} m), got {lmax:g}")
         object.__setattr__(self, "wavelength_min", lmin)
         object.__setattr__(self, "wavelength_max", lmax)
         if isinstance(self.psd, TableSpectrum):
             lo, hi = self.psd.range
-            w0, w1 = 2.0 * math.pi / lmax, 2.0 * math.pi / lmin
-            if w0 < lo * (1 - 1e-9) or w1 > hi * (1 + 1e-9):
-                raise ValueError(
-                    f"the band {lmin:g} to {lmax:g} m ({w0:.4g} to {w1:.4g} rad/m) is not inside the PSD table "
-                    f"({lo:.4g} to {hi:.4g} rad/m, wavelengths {2 * math.pi / hi:.4g} to {2 * math.pi / lo:.4g} m): "
-                    f"set wavelength_min and wavelength_max inside it, or extend the table"
-                )
+            for key, w, ok in (("wavelength_min", 2 * math.pi / lmin, 2 * math.pi / lmin <= hi * (1 + 1e-9)),
+                               ("wavelength_max", 2 * math.pi / lmax, 2 * math.pi / lmax >= lo * (1 - 1e-9))):
+                if not ok:
+                    raise FieldError(key, f"the band {lmin:g} to {lmax:g} m reaches {w:.4g} rad/m, outside the PSD "
+                                          f"table ({lo:.4g} to {hi:.4g} rad/m, i.e. wavelengths {2 * math.pi / hi:.4g} "
+                                          f"to {2 * math.pi / lo:.4g} m; zero outside it: a band not inside the PSD "
+                                          "table misses the waves there): set wavelength_min and "
+                                          "wavelength_max inside the table, or extend it")
         if self.spacing is not None:
             sp = _number(self.spacing, "spacing", "m", positive=True)
             if sp > lmin / MIN_SAMPLES_PER_WAVELENGTH:
-                raise ValueError(
-                    f"spacing ({sp:g} m) must be <= wavelength_min / {MIN_SAMPLES_PER_WAVELENGTH} "
-                    f"({lmin / MIN_SAMPLES_PER_WAVELENGTH:g} m) to resolve the shortest waves"
+                raise FieldError(
+                    "spacing", f"must be <= wavelength_min / {MIN_SAMPLES_PER_WAVELENGTH} "
+                    f"({lmin / MIN_SAMPLES_PER_WAVELENGTH:g} m) to resolve the shortest waves, got {sp:g}"
                 )
             object.__setattr__(self, "spacing", sp)
         object.__setattr__(self, "taper", _number(self.taper, "taper", "m", positive=True))
