@@ -220,3 +220,15 @@ def test_irregularity_rules_name_their_key():
     field_error(lambda: RandomIrregularity("german-low", seed=1, spacing=0.5), "spacing", "wavelength_min / 10")
     field_error(lambda: RandomIrregularity(TableSpectrum([0.05, 3.0], [1e-6, 1e-8]), seed=1), "wavelength_min",
                 "outside the PSD table")
+
+
+def test_uncertainty_rules_name_their_key():
+    from railbridge.model.uncertainty import MAX_SAMPLES, InputDistribution, UncertaintySettings
+
+    damping = InputDistribution("damping", "lognormal", cov=0.1)
+    field_error(lambda: UncertaintySettings((damping, damping)), "input[1].name", "given twice")
+    field_error(lambda: UncertaintySettings(()), "input", "at least one [[uncertainty.input]]")
+    field_error(lambda: UncertaintySettings((damping,), samples=MAX_SAMPLES + 1), "samples", f"at most {MAX_SAMPLES}")
+    field_error(lambda: UncertaintySettings((damping,), confidence=1.0), "confidence", "(0.95 = 95 %)")
+    field_error(lambda: InputDistribution("damping", "uniform", low=1.2, high=0.8), "high", "below low (1.2)")
+    field_error(lambda: InputDistribution("damping", "normal", cov=0.3), "cov", "use cov <= 0.25")

@@ -5,7 +5,7 @@ key in the README, "Uncertainty")."""
 from __future__ import annotations
 
 from ..model.irregularity import Irregularity, RandomIrregularity
-from ..model.uncertainty import DISTRIBUTIONS, INPUTS, MAX_SAMPLES, SAMPLERS, InputDistribution, UncertaintySettings
+from ..model.uncertainty import DISTRIBUTIONS, INPUTS, SAMPLERS, InputDistribution, UncertaintySettings
 from ..tables import Table
 
 __all__ = ["parse_uncertainty"]
@@ -16,23 +16,14 @@ def parse_uncertainty(top: Table, irregularity: Irregularity | None, interaction
     u = top.sub("uncertainty")
     if u is None:
         return None
-    samples = u.integer("samples", 200, minimum=2)
-    if samples > MAX_SAMPLES:
-        raise u.error("samples", f"at most {MAX_SAMPLES} samples (one sweep each), got {samples}")
+    samples = u.integer("samples", 200, minimum=2)  # at most MAX_SAMPLES: UncertaintySettings' rule
     sampler = u.string("sampler", "lhs", choices=SAMPLERS)
     seed = u.integer("seed", 0, minimum=0)
     confidence = u.number("confidence", 0.95, positive=True)
-    if not confidence < 1:
-        raise u.error("confidence", f"a confidence level is a fraction in (0, 1) (0.95 = 95 %), got {confidence:g}")
     inputs = tuple(_input(t, irregularity, interaction) for t in u.tables("input"))
     u.finish()
-    if not inputs:
-        raise u.error("input", f"give at least one [[uncertainty.input]] (name = one of {', '.join(INPUTS)})")
-    names = [i.name for i in inputs]
-    for i, n in enumerate(names):
-        if n in names[:i]:
-            raise u.error(f"input[{i}].name", f"input {n!r} is given twice: each input once")
-    return UncertaintySettings(inputs, samples, sampler, seed, confidence)
+    with u.building():  # at least one input, each once, the sample count, the confidence below 1
+        return UncertaintySettings(inputs, samples, sampler, seed, confidence)
 
 
 def _input(t: Table, irregularity, interaction: bool) -> InputDistribution:
@@ -56,9 +47,7 @@ def _input(t: Table, irregularity, interaction: bool) -> InputDistribution:
                 raise t.error(k, f"a uniform factor is given by low and high, not {k}")
         t.allow("mean", "cov")
         kw["low"] = t.number("low", unit="(factor)", positive=True)
-        kw["high"] = t.number("high", unit="(factor)", positive=True)
-        if kw["high"] < kw["low"]:
-            raise t.error("high", f"high ({kw['high']:g}) is below low ({kw['low']:g})")
+        kw["high"] = t.number("high", unit="(factor)", positive=True)  # not below low: InputDistribution's rule
     else:
         for k in ("low", "high"):
             if t.has(k):
@@ -71,7 +60,5 @@ def _input(t: Table, irregularity, interaction: bool) -> InputDistribution:
                                  "damping, mass or stiffness varying by 100 % or more is no design input; "
                                  f"did you mean {kw['cov'] / 100:g}?")
     t.finish()
-    try:
+    with t.building():
         return InputDistribution(name, dist, **kw)
-    except ValueError as exc:
-        raise t.error("cov" if "cov" in str(exc) else None, str(exc)) from None

@@ -18,6 +18,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from ..errors import FieldError
+
 __all__ = ["InputDistribution", "UncertaintySettings", "INPUTS", "SCALAR_INPUTS", "DISTRIBUTIONS", "SAMPLERS",
            "MAX_SAMPLES"]
 
@@ -61,28 +63,31 @@ class InputDistribution:
 
     def __post_init__(self):
         if self.name not in INPUTS:
-            raise ValueError(f"unknown input {self.name!r}; expected one of {', '.join(INPUTS)}")
+            raise FieldError("name", f"unknown input {self.name!r}; expected one of {', '.join(INPUTS)}")
         if self.name == "irregularity":
             if self.distribution != "realisations":
-                raise ValueError("the irregularity input is sampled as realisations (new seeds of the case's random "
+                raise FieldError("distribution", "the irregularity input is sampled as realisations (new seeds of the case's random "
                                  "irregularity), distribution = \"realisations\"")
             return
         if self.distribution not in DISTRIBUTIONS:
-            raise ValueError(f"unknown distribution {self.distribution!r}; expected one of {', '.join(DISTRIBUTIONS)}")
+            raise FieldError("distribution", f"unknown distribution {self.distribution!r}; expected one of {', '.join(DISTRIBUTIONS)}")
         if self.distribution == "uniform":
             if self.low is None or self.high is None:
-                raise ValueError("a uniform factor needs low and high")
-            if not (math.isfinite(self.low) and math.isfinite(self.high) and 0 < self.low <= self.high):
-                raise ValueError(f"a uniform factor needs 0 < low <= high, got low = {self.low}, high = {self.high}")
+                raise FieldError("low" if self.low is None else "high", "a uniform factor needs low and high")
+            for key, v in (("low", self.low), ("high", self.high)):
+                if not (math.isfinite(v) and v > 0):
+                    raise FieldError(key, f"a uniform factor needs 0 < low <= high, got {key} = {v}")
+            if self.high < self.low:
+                raise FieldError("high", f"high ({self.high:g}) is below low ({self.low:g})")
             return
         if not (math.isfinite(self.mean) and self.mean > 0):
-            raise ValueError(f"mean must be > 0 (a factor on the nominal value), got {self.mean}")
+            raise FieldError("mean", f"mean must be > 0 (a factor on the nominal value), got {self.mean}")
         if not (math.isfinite(self.cov) and self.cov >= 0):
-            raise ValueError(f"cov must be >= 0, got {self.cov}")
+            raise FieldError("cov", f"cov must be >= 0, got {self.cov}")
         if self.distribution == "normal" and self.cov > 0.25:
             # P(factor <= 0) = Phi(-1/cov): 3e-5 at cov = 0.25, 2.9e-7 at 0.2; beyond, the normal
             # gives negative stiffness, mass or damping often enough to matter: use lognormal
-            raise ValueError(f"a normal factor with cov = {self.cov:g} is negative with probability "
+            raise FieldError("cov", f"a normal factor with cov = {self.cov:g} is negative with probability "
                              f"{0.5 * math.erfc(1 / (self.cov * math.sqrt(2))):.2g}; use cov <= 0.25 or a lognormal")
 
     @property
@@ -128,19 +133,24 @@ class UncertaintySettings:
 
     def __post_init__(self):
         object.__setattr__(self, "inputs", tuple(self.inputs))
+        # keys of the case file's [uncertainty] table
         if not self.inputs:
-            raise ValueError("[uncertainty] needs at least one [[uncertainty.input]]")
+            raise FieldError("input", f"give at least one [[uncertainty.input]] (name = one of {', '.join(INPUTS)})")
         names = [i.name for i in self.inputs]
-        if len(set(names)) != len(names):
-            raise ValueError(f"each input once, got {names}")
-        if isinstance(self.samples, bool) or not isinstance(self.samples, int) or not 2 <= self.samples <= MAX_SAMPLES:
-            raise ValueError(f"samples must be an integer in [2, {MAX_SAMPLES}], got {self.samples!r}")
+        for i, n in enumerate(names):
+            if n in names[:i]:
+                raise FieldError(f"input[{i}].name", f"input {n!r} is given twice: each input once")
+        if isinstance(self.samples, bool) or not isinstance(self.samples, int) or not 2 <= self.samples:
+            raise FieldError("samples", f"samples must be an integer in [2, {MAX_SAMPLES}], got {self.samples!r}")
+        if self.samples > MAX_SAMPLES:
+            raise FieldError("samples", f"at most {MAX_SAMPLES} samples (one sweep each), got {self.samples}")
         if self.sampler not in SAMPLERS:
-            raise ValueError(f"unknown sampler {self.sampler!r}; expected one of {', '.join(SAMPLERS)}")
+            raise FieldError("sampler", f"unknown sampler {self.sampler!r}; expected one of {', '.join(SAMPLERS)}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise ValueError(f"seed must be an integer >= 0, got {self.seed!r}")
+            raise FieldError("seed", f"seed must be an integer >= 0, got {self.seed!r}")
         if not (math.isfinite(self.confidence) and 0 < self.confidence < 1):
-            raise ValueError(f"confidence must be in (0, 1), got {self.confidence!r}")
+            raise FieldError("confidence", f"a confidence level is a fraction in (0, 1) (0.95 = 95 %), got "
+                                           f"{self.confidence:g}")
 
     @property
     def names(self) -> tuple[str, ...]:
