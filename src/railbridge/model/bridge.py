@@ -177,7 +177,7 @@ class Bridge:
                                                   f"support), got {len(sup)}")
         for i, k in enumerate(sup):
             if k is not None and not (math.isfinite(k) and k > 0):
-                raise FieldError(f"support_stiffness[{i}]", f'expected "rigid" (None) or a stiffness > 0 in N/m, got {k!r}')
+                raise FieldError(f"support_stiffness[{i}]", f'expected "rigid" or a stiffness > 0 in N/m, got {k!r}')
         object.__setattr__(self, "support_stiffness", sup)
         if self.element_length is not None and not (self.element_length > 0):
             raise FieldError("element_length", f"element_length must be > 0 m, got {self.element_length}")
@@ -199,8 +199,8 @@ class Bridge:
                                                              f"support), got {len(rot)}")
         for i, k in enumerate(rot):
             if k is not None and not (k > 0):
-                raise FieldError(f"support_rotational_stiffness[{i}]", f'expected "free" (None), "clamped" (inf) or a '
-                                                                       f'rotational stiffness > 0 in N m/rad, got {k!r}')
+                raise FieldError(f"support_rotational_stiffness[{i}]", f'expected "free", "clamped" or a rotational '
+                                                                       f'stiffness > 0 in N m/rad, got {k!r}')
         if all(k is None for k in rot):
             rot = ()
         object.__setattr__(self, "support_rotation", rot)
