@@ -232,3 +232,21 @@ def test_uncertainty_rules_name_their_key():
     field_error(lambda: UncertaintySettings((damping,), confidence=1.0), "confidence", "(0.95 = 95 %)")
     field_error(lambda: InputDistribution("damping", "uniform", low=1.2, high=0.8), "high", "below low (1.2)")
     field_error(lambda: InputDistribution("damping", "normal", cov=0.3), "cov", "use cov <= 0.25")
+
+
+def test_case_rules_across_tables_name_their_key():
+    import dataclasses
+
+    from railbridge import library
+    from railbridge.model.analysis import Analysis, OutputPoint
+    from railbridge.model.case import Case
+    from railbridge.model.contact_law import HertzContact
+    from railbridge.model.track import Track
+
+    case = Case("c", bridge(), library.get_train("ICE2"), Analysis(dt=0.001), (OutputPoint("a", 10.0),))
+    field_error(lambda: dataclasses.replace(case, contact=HertzContact()), "train.contact", "needs vehicles")
+    field_error(lambda: dataclasses.replace(case, train_model="multibody"), "train.model", "has none")
+    field_error(lambda: dataclasses.replace(case, outputs=()), "output", "at least one output point")
+    light = dataclasses.replace(case, bridge=dataclasses.replace(case.bridge, mass=100.0))
+    field_error(lambda: dataclasses.replace(light, track=Track.from_parameters("III")),
+                "track.deck_mass_includes_track", "set deck_mass_includes_track = false")

@@ -85,13 +85,14 @@ class Case:
     def __post_init__(self):
         model = train_model(self.train_model)
         if not model.available(self.train):
-            raise ValueError(f"train_model {model.name!r} needs {model.needs}, but train {self.train.name!r} has none "
-                             f"({model.needs_detail}): use another train_model, or a train with them (see "
-                             "`railbridge trains`)")
+            raise FieldError("train.model", f"train_model {model.name!r} needs {model.needs}, but train "
+                             f"{self.train.name!r} has none ({model.needs_detail}): use another train_model, or a "
+                             "train with them (see `railbridge trains`)")
         if self.contact is not None and not self.interaction:
-            raise ValueError(f"Hertz contact needs vehicles (train_model 'sprung-mass' or 'multibody'), not {self.train_model!r}")
+            raise FieldError("train.contact", f"Hertz contact needs vehicles (train_model 'sprung-mass' or "
+                             f"'multibody'), not {self.train_model!r}")
         if not self.outputs:
-            raise ValueError("a case needs at least one output point")
+            raise FieldError("output", "a case needs at least one output point")
         # keys relative to the case file: the outputs are its [[output]] tables
         for i, o in enumerate(self.outputs):
             try:
@@ -106,7 +107,8 @@ class Case:
             if n in names[:i]:
                 raise FieldError(f"output[{i}].name", f"duplicate output name {n!r}")
         if self.track is not None and self.track.deck_mass_includes_track and self.bridge.mass <= self.track.mass_per_metre:
-            raise ValueError(
+            raise FieldError(
+                "track.deck_mass_includes_track",
                 f"the deck mass ({self.bridge.mass:g} kg/m) is smaller than the modelled track "
                 f"({self.track.mass_per_metre:g} kg/m) it is said to include; set deck_mass_includes_track = false"
             )
