@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+from ..errors import FieldError
+
 from .analysis import Analysis, OutputPoint
 from .bridge import Bridge
 from .contact_law import HertzContact
@@ -83,30 +85,42 @@ class Case:
     def __post_init__(self):
         model = train_model(self.train_model)
         if not model.available(self.train):
-            raise ValueError(f"train_model {model.name!r} needs {model.needs}, but train {self.train.name!r} has none "
-                             f"({model.needs_detail}): use another train_model, or a train with them (see "
-                             "`railbridge trains`)")
+            raise FieldError("train.model", f"train_model {model.name!r} needs {model.needs}, but train "
+                             f"{self.train.name!r} has none ({model.needs_detail}): use another train_model, or a "
+                             "train with them (see `railbridge trains`)")
         if self.contact is not None and not self.interaction:
-            raise ValueError(f"Hertz contact needs vehicles (train_model 'sprung-mass' or 'multibody'), not {self.train_model!r}")
+            raise FieldError("train.contact", f"Hertz contact needs vehicles (train_model 'sprung-mass' or "
+                             f"'multibody'), not {self.train_model!r}")
         if not self.outputs:
-            raise ValueError("a case needs at least one output point")
+            raise FieldError("output", "a case needs at least one output point")
+        # keys relative to the case file: the outputs are its [[output]] tables
+        for i, o in enumerate(self.outputs):
+            try:
+                lo, hi = self.layer_extent(o.layer)
+            except ValueError as exc:
+                raise FieldError(f"output[{i}].layer", str(exc)) from None
+            if not (lo - 1e-9 <= o.x <= hi + 1e-9):
+                raise FieldError(f"output[{i}].x", f"must lie on the {o.layer}, between {lo:g} and {hi:g} m; got "
+                                                   f"{o.x:g} m")
+            gap = next(((a, b) for a, b in self.bridge.gaps if a + 1e-9 < o.x < b - 1e-9), None) \
+                if o.layer == "deck" else None
+            if gap is not None:  # a chain of decks: no deck in a joint's gap
+                raise FieldError(f"output[{i}].x", f"x = {o.x:g} m lies in the gap of a deck joint ({gap[0]:g} to "
+                                                   f"{gap[1]:g} m), where there is no deck")
         names = [o.name for o in self.outputs]
-        if len(set(names)) != len(names):
-            raise ValueError(f"output names must be unique, got {names}")
+        for i, n in enumerate(names):
+            if n in names[:i]:
+                raise FieldError(f"output[{i}].name", f"duplicate output name {n!r}")
         if self.track is not None and self.track.deck_mass_includes_track and self.bridge.mass <= self.track.mass_per_metre:
-            raise ValueError(
+            raise FieldError(
+                "track.deck_mass_includes_track",
                 f"the deck mass ({self.bridge.mass:g} kg/m) is smaller than the modelled track "
                 f"({self.track.mass_per_metre:g} kg/m) it is said to include; set deck_mass_includes_track = false"
             )
-        for o in self.outputs:
-            lo, hi = self.layer_extent(o.layer)
-            if not (lo - 1e-9 <= o.x <= hi + 1e-9):
-                raise ValueError(f"output {o.name!r} at x = {o.x} m is outside the {o.layer} [{lo:g}, {hi:g}] m")
-        if self.bridge.has_joints and self.track is not None:
-            t = self.track
-            if not t.deck_damping_only:
-                raise ValueError("deck_damping_only = false (Rayleigh damping of the whole model) is not defined for a "
-                                 "chain of decks, each with its own damping: keep the deck's damping on the deck")
+        if self.bridge.has_joints and self.track is not None and not self.track.deck_damping_only:
+            raise FieldError("track.deck_damping_only", "deck_damping_only = false (Rayleigh damping of the whole "
+                             "model) is not defined for a chain of decks, each with its own damping: keep the deck's "
+                             "damping on the deck")
 
     @property
     def interaction(self) -> bool:
@@ -172,7 +186,7 @@ def layer_extent(bridge: Bridge, track: Track | None, layer: str) -> tuple[float
         If the layer does not exist in this model.
     """
     L = bridge.length
-    if layer == "deck":  # (on a chain of decks, its joints' gaps are refused by the case reader)
+    if layer == "deck":  # (on a chain of decks, its joints' gaps are refused by Case)
         return 0.0, L
     if track is None:
         raise ValueError(f"layer {layer!r} needs a track model; without track only 'deck' exists")
