@@ -144,7 +144,9 @@ def _parse_modes(a: Table, solver: str) -> int | None:
     return v
 
 
-def parse_outputs(top: Table, bridge: Bridge, track: Track | None) -> tuple[OutputPoint, ...]:
+def parse_outputs(top: Table, bridge: Bridge, track: Track | None, lines=()) -> tuple[OutputPoint, ...]:
+    from .lines_file import output_offset
+
     outs = []
     for o in top.tables("output"):
         name = o.string("name")
@@ -152,8 +154,9 @@ def parse_outputs(top: Table, bridge: Bridge, track: Track | None) -> tuple[Outp
         layer = o.string("layer", "deck", choices=("deck", "rail", "sleeper", "ballast"))
         # a chain of decks: which deck end a point at a joint without a gap is (the left deck's, or the right's)
         side = o.string("side", None, choices=("left", "right")) if bridge.has_joints else None
+        y = output_offset(o, layer, bridge, lines)  # a deck with torsion: the point's lateral position
         o.finish()
-        with o.building():  # the name (a label that names result files), the side
-            outs.append(OutputPoint(name, x, cast(Layer, layer), cast(Literal["left", "right"] | None, side)))
-    # on its layer, not in a joint's gap, and each name once: the Case's rules (parse_case builds it)
+        with o.building():  # the name (a label that names result files), the side, the lateral position
+            outs.append(OutputPoint(name, x, cast(Layer, layer), cast(Literal["left", "right"] | None, side), y))
+    # on its layer (a track layer: its line's), not in a joint's gap, and each name once: the Case's rules
     return tuple(outs) or Case.midspan_outputs(bridge)

@@ -13,6 +13,7 @@ from ..model.eurocode import BRIDGE_TYPES, code_damping_ratio
 from ..model.limits import MAX_ELEMENTS_PER_SPAN
 from ..tables import Table, check_number
 from .bridge_joints import deck_damping, deck_ratios, parse_joints
+from .lines_file import parse_point_mass_y, parse_torsion
 
 __all__ = ["parse_bridge"]
 
@@ -88,7 +89,8 @@ def parse_bridge(top: Table) -> Bridge:
     rotation = _per_support(b, "support_rotational_stiffness", len(spans), {"free": None, "clamped": math.inf},
                             "a rotational stiffness > 0 in N m/rad", n_free)
     chain = parse_joints(b, len(spans))  # a chain of decks
-    point_masses = _parse_point_masses(b)
+    point_masses, eccentric = _parse_point_masses(b)
+    torsion = parse_torsion(b, spans, n_free)
     bridge_type = b.string("bridge_type", None, choices=BRIDGE_TYPES)
     element_length = b.number("element_length", None, unit="m", positive=True)
     area = b.number("A", None, unit="m^2", positive=True)
@@ -99,7 +101,7 @@ def parse_bridge(top: Table) -> Bridge:
         _check_element_length(b, element_length, spans)
     with b.building():  # the physical rules (overhangs, supports, point masses on the deck, joints) are Bridge's
         return Bridge(spans, E, I, mass, damping, support, element_length, bridge_type, area, factors, rotation,
-                      point_masses, overhangs, deck_damping=decks, **chain)
+                      point_masses, overhangs, deck_damping=decks, torsion=torsion, eccentric_masses=eccentric, **chain)
 
 
 def _per_support(b: Table, key: str, n_spans: int, words: dict, number: str, n_free: int = 0) -> tuple:
@@ -152,14 +154,20 @@ def _parse_overhangs(b: Table, spans: tuple[float, ...]) -> tuple[float, float]:
 
 
 def _parse_point_masses(b: Table) -> tuple:
-    """``[[bridge.point_mass]]`` tables: ``x`` [m] on the deck (Bridge's rule) and ``mass`` [kg]."""
-    out = []
+    """``[[bridge.point_mass]]`` tables: ``x`` [m] on the deck (Bridge's rule), ``mass`` [kg]
+    and ``y`` [m] off the deck axis (0 by default); ``(on the axis (x, mass), off it (x, y,
+    mass))``."""
+    out, off = [], []
     for t in b.tables("point_mass"):
         x = t.number("x", unit="m", minimum=0.0)
         m = t.number("mass", unit="kg", positive=True)
+        y = parse_point_mass_y(t)
         t.finish()
-        out.append((x, m))
-    return tuple(out)
+        if y == 0.0:
+            out.append((x, m))
+        else:
+            off.append((x, y, m))
+    return tuple(out), tuple(off)
 
 
 def _check_element_length(b: Table, h: float, spans: tuple[float, ...]) -> None:

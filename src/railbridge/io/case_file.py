@@ -18,6 +18,7 @@ from ..tables import Table
 from .analysis_table import parse_analysis, parse_outputs, parse_speeds
 from .bridge_table import parse_bridge
 from .design_table import parse_design
+from .lines_file import parse_case_lines, parse_trains
 from .report_table import parse_report
 from .track_table import parse_track
 from .train_table import parse_train
@@ -70,10 +71,13 @@ def parse_case(data: dict[str, Any], *, source: str | None = None, base_dir: str
     title = top.string("title", "untitled case")
     bridge = parse_bridge(top)
     lenient = for_check and isinstance(data.get("design"), dict)
-    train, train_model, contact = parse_train(top, Path(base_dir), lenient)
+    parsed = parse_trains(top, lambda t: parse_train(top, Path(base_dir), lenient, t))
+    train, train_model, contact, _ = parsed[0]
     track, irregularity = parse_track(top, Path(base_dir))
+    lines, runs, track, irregularity = parse_case_lines(top, Path(base_dir), track, irregularity,
+                                                        [(q[0], q[3]) for q in parsed])
     analysis = parse_analysis(top)
-    outputs = parse_outputs(top, bridge, track)
+    outputs = parse_outputs(top, bridge, track, lines)
     design = parse_design(top)
     report = parse_report(top)
     from .fatigue_file import parse_fatigue
@@ -93,7 +97,9 @@ def parse_case(data: dict[str, Any], *, source: str | None = None, base_dir: str
             contact = None  # no design train has vehicles: no contact to model
     with top.building():  # the rules across tables (outputs on their layer, each name once, ...) are Case's
         case = Case(title, bridge, train, analysis, outputs, train_model, track, irregularity, design, report, contact,
-                    fatigue, uncertainty)
+                    fatigue, uncertainty, lines, runs)
     if analysis.solver != AUTO:  # the method named must cover the case (a light check: no numerics)
         SOLVERS[analysis.solver].check_scope(case, source)
+    elif not lenient:  # the time integration's scope (vehicles off the deck axis without a track, several trains)
+        SOLVERS["fe"].check_scope(case, source)
     return case

@@ -17,13 +17,17 @@ from ..tables import Table
 __all__ = ["parse_train"]
 
 
-def parse_train(top: Table, base_dir: Path, lenient: bool = False):
-    t = top.sub("train", required=True)
+def parse_train(top: Table, base_dir: Path, lenient: bool = False, t: Table | None = None):
+    """``(train, model, contact, run)`` of ``[train]`` (or of ``t``, one of ``[[trains]]``;
+    ``run``: its line, direction and timing, :func:`~railbridge.io.lines_file.parse_run_keys`)."""
+    from .lines_file import parse_run_keys
+
+    t = top.sub("train", required=True) if t is None else t
     model = t.string("model", "moving-loads", choices=tuple(TRAIN_MODELS))
     if not TRAIN_MODELS[model]:
         raise NotImplementedFeatureError(
             f"train model {model!r} is not implemented in this version; use \"moving-loads\"",
-            key="train.model", source=t.source,
+            key=f"{t.path}.model", source=t.source,
         )
     has_name, has_file = t.has("name"), t.has("file")
     if has_name == has_file:
@@ -34,18 +38,19 @@ def parse_train(top: Table, base_dir: Path, lenient: bool = False):
         try:
             train = library.get_train(name)
         except CaseError as exc:
-            raise CaseError(exc.detail, key="train.name", source=t.source) from None
+            raise CaseError(exc.detail, key=f"{t.path}.name", source=t.source) from None
     else:
         rel = t.string("file")
         path = Path(rel) if Path(rel).is_absolute() else base_dir / rel
         train = library.load_train_file(path)
     scale = _parse_vehicle_scale(t, model)
     contact = _parse_contact(t, model)
+    run = parse_run_keys(t)
     t.finish()
     missing = missing_data(train, model)
     if missing is not None:
         if lenient:
-            return train, model, contact  # no data for its model: parse_case's for_check decides
+            return train, model, contact, run  # no data for its model: parse_case's for_check decides
         raise t.error("model", missing)
     if scale is not None:
         with t.building("vehicle_scale"):  # the factors' rules are Vehicles.scaled's
@@ -56,7 +61,7 @@ def parse_train(top: Table, base_dir: Path, lenient: bool = False):
         if refusal is not None:
             raise CaseError(f"{refusal.message} (after [train.vehicle_scale])", key="train.vehicle_scale",
                             source=t.source)
-    return train, model, contact
+    return train, model, contact, run
 
 
 def _parse_contact(t: Table, model: str) -> HertzContact | None:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 from ..errors import FieldError
 
@@ -12,6 +12,7 @@ from .contact_law import HertzContact
 from .design import DesignSettings
 from .fatigue import FatigueSettings
 from .irregularity import Irregularity
+from .lines import DEFAULT_LINE, Line, TrainRun
 from .report import ReportInfo
 from .track import Track
 from .train import Train
@@ -66,6 +67,12 @@ class Case:
     uncertainty : UncertaintySettings or None
         The ``[uncertainty]`` table: the sampled inputs and their distributions (read by
         ``railbridge uncertainty`` only; changes no result of a sweep).
+    lines : tuple of Line
+        The running lines on the deck (:mod:`railbridge.model.lines`); empty (the default):
+        one line at y = 0 carrying ``track``, as before lines existed (:attr:`line_list`).
+    runs : tuple of TrainRun
+        The trains on the lines; empty (the default): ``train`` forward on the first line
+        from t = 0 (:attr:`train_runs`).  The first run's train is ``train``.
     """
 
     title: str
@@ -81,6 +88,9 @@ class Case:
     contact: HertzContact | None = None
     fatigue: FatigueSettings | None = None
     uncertainty: UncertaintySettings | None = None
+    # (added with lines and trains: left out of the settings digest at their defaults)
+    lines: tuple[Line, ...] = field(default=(), metadata={"digest_omits_default": True})
+    runs: tuple[TrainRun, ...] = field(default=(), metadata={"digest_omits_default": True})
 
     def __post_init__(self):
         model = train_model(self.train_model)
@@ -95,8 +105,8 @@ class Case:
             raise FieldError("output", "a case needs at least one output point")
         # keys relative to the case file: the outputs are its [[output]] tables
         for i, o in enumerate(self.outputs):
-            try:
-                lo, hi = self.layer_extent(o.layer)
+            try:  # a track layer: that of its line's track (the line at its y)
+                lo, hi = layer_extent(self.bridge, self.output_track(o), o.layer)
             except ValueError as exc:
                 raise FieldError(f"output[{i}].layer", str(exc)) from None
             if not (lo - 1e-9 <= o.x <= hi + 1e-9):
@@ -121,6 +131,39 @@ class Case:
             raise FieldError("track.deck_damping_only", "deck_damping_only = false (Rayleigh damping of the whole "
                              "model) is not defined for a chain of decks, each with its own damping: keep the deck's "
                              "damping on the deck")
+        _check_lines(self)
+
+    def output_track(self, o: OutputPoint) -> Track | None:
+        """The track an output point's layer belongs to: a track-layer point's line's (the
+        line with a track at its ``y``), else :attr:`track`."""
+        if o.layer != "deck":
+            for ln in self.lines:
+                if ln.track is not None and ln.y == o.y:
+                    return ln.track
+        return self.track
+
+    @property
+    def line_list(self) -> tuple[Line, ...]:
+        """The running lines: :attr:`lines`, or the one line at y = 0 carrying ``track``."""
+        return self.lines or (Line(DEFAULT_LINE, 0.0, self.track),)
+
+    @property
+    def train_runs(self) -> tuple[TrainRun, ...]:
+        """The train runs: :attr:`runs`, or ``train`` forward on the first line from t = 0."""
+        return self.runs or (TrainRun(self.train, self.line_list[0].name),)
+
+    def line(self, name: str) -> Line:
+        """The line called ``name`` (KeyError naming the lines)."""
+        for ln in self.line_list:
+            if ln.name == name:
+                return ln
+        raise KeyError(f"no line {name!r}; the lines are {', '.join(repr(ln.name) for ln in self.line_list)}")
+
+    @property
+    def eccentric(self) -> bool:
+        """True when a load or an output point lies off the deck axis (a line or an output
+        point at y != 0): the deck then twists (it needs torsion)."""
+        return any(ln.y != 0.0 for ln in self.line_list) or any(o.y != 0.0 for o in self.outputs)
 
     @property
     def interaction(self) -> bool:
@@ -154,6 +197,67 @@ class Case:
         return tuple(
             OutputPoint(f"span{i + 1}_mid", float(xs[i] + s / 2)) for i, s in enumerate(bridge.spans)
         )
+
+
+def _check_lines(case: Case) -> None:
+    """The lines and runs of ``case`` fit together (ValueError naming the field)."""
+    names = [ln.name for ln in case.lines]
+    if len(set(names)) != len(names):
+        raise ValueError(f"line names must be unique, got {names}")
+    if case.lines and case.track is not None and case.lines[0].track is not case.track:
+        raise ValueError("a case with lines carries its track on them: track must be the first line's track")
+    known = {ln.name for ln in case.line_list}
+    for r in case.runs:
+        if r.line not in known:
+            raise ValueError(f"train {r.train.name!r} runs on line {r.line!r}, which does not exist; the lines are "
+                             f"{', '.join(sorted(known))}")
+    if case.runs and case.runs[0].train is not case.train:
+        raise ValueError("the first train run's train must be the case's train")
+    for i, r in enumerate(case.runs):
+        if r.meet_at_m is None:
+            continue
+        if i == 0:
+            raise ValueError("meet_at_m places a train against the first one: give it on a later train, not the first")
+        if r.direction == case.runs[0].direction:
+            raise ValueError(f"train {i} runs {r.direction} like the first train: only trains running the other way "
+                             "meet it (give delay_s for a following train)")
+        if not 0.0 <= r.meet_at_m <= case.bridge.length:
+            raise ValueError(f"meet_at_m = {r.meet_at_m:g} m is off the deck [0, {case.bridge.length:g}] m")
+    tracked = [ln.track is not None for ln in case.lines]
+    if any(tracked) and not all(tracked):
+        bare = ", ".join(repr(ln.name) for ln in case.lines if ln.track is None)
+        raise ValueError(f"some lines have a track and line(s) {bare} none: a deck with ballasted track under some "
+                         "lines and wheels on the bare deck under others is not modelled; give every line a track "
+                         "([track] for all, or [lines.track] each), or none")
+    if len({ln.track.deck_damping_only for ln in case.lines if ln.track is not None}) > 1:
+        raise ValueError("the lines' tracks must agree on deck_damping_only (the damping of one model)")
+    included = [(ln.y, ln.track.mass_per_metre) for ln in case.lines if ln.track is not None
+                and ln.track.deck_mass_includes_track]
+    if len(included) > 1 and float(case.bridge.span_mass.min()) <= sum(m for _, m in included):
+        raise ValueError(f"the deck mass ({float(case.bridge.span_mass.min()):g} kg/m) is smaller than the modelled "
+                         f"tracks of the lines ({sum(m for _, m in included):g} kg/m) it is said to include; set "
+                         "deck_mass_includes_track = false")
+    polar = sum(m * y * y for y, m in included)
+    if case.bridge.has_torsion and polar and float(case.bridge.span_polar_mass.min()) <= polar:
+        raise ValueError(f"the deck's polar mass ({float(case.bridge.span_polar_mass.min()):g} kg m^2/m) is smaller "
+                         f"than that of the modelled tracks at their y ({polar:g} kg m^2/m, mass y^2) it is said to "
+                         "include; set deck_mass_includes_track = false, or check polar_mass")
+    if len(case.lines) > 1 and case.bridge.has_joints:
+        raise ValueError("several lines on a chain of decks (joints) are not modelled: give one line")
+    if case.eccentric and not case.bridge.has_torsion:
+        where = [f"line {ln.name!r} at y = {ln.y:g} m" for ln in case.line_list if ln.y != 0.0]
+        where += [f"output {o.name!r} at y = {o.y:g} m" for o in case.outputs if o.y != 0.0]
+        raise ValueError(f"{'; '.join(where)} lie(s) off the deck axis, where the deck twists: give the deck's torsion "
+                         "([bridge] GJ and polar_mass), or put them on the axis (y = 0)")
+    for o in case.outputs:
+        if o.layer != "deck" and o.y != 0.0 and not any(ln.y == o.y and ln.track is not None for ln in case.line_list):
+            raise ValueError(f"output {o.name!r} on the {o.layer} at y = {o.y:g} m: no line with a track lies there")
+        on = [ln for ln in case.lines if ln.track is not None and ln.y == o.y]
+        if o.layer != "deck" and on:  # the layer of that line's own track
+            lo, hi = layer_extent(case.bridge, on[0].track, o.layer)
+            if not (lo - 1e-9 <= o.x <= hi + 1e-9):
+                raise ValueError(f"output {o.name!r} at x = {o.x} m is outside the {o.layer} of line {on[0].name!r} "
+                                 f"[{lo:g}, {hi:g}] m")
 
 
 def _chain_outputs(bridge: Bridge) -> tuple[OutputPoint, ...]:

@@ -30,9 +30,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..model.limits import force_requested
-from ..model.time_step import MODAL_STEPS_PER_CUTOFF
+from ..model.time_step import MODAL_STEPS_PER_CUTOFF, MODAL_TORSION_STEPS_PER_CUTOFF
 from ..passage import passages as make_passages
-from .base import PassageMaxima, Prepared, Refusal, RunResult, Solver, output_observation, run_result, section_plan
+from ..passage import several_trains
+from .base import (PassageMaxima, Prepared, Refusal, RunResult, Solver, output_observation, run_result, section_plan,
+                   torsion_plan)
 
 if TYPE_CHECKING:
     from ..fe.structure import Structure
@@ -66,14 +68,14 @@ _BASES: dict = {}
 _BASES_KEPT = 8
 
 
-def _basis(structure, dt: float, modes):
+def _basis(structure, dt: float, modes, y: float = 0.0):
     from ..modal.basis import modal_basis
 
-    key = (id(structure), float(dt), modes)
+    key = (id(structure), float(dt), modes, float(y))
     hit = _BASES.get(key)
     if hit is not None and hit[0] is structure:
         return hit[1]
-    basis = modal_basis(structure, dt, modes)
+    basis = modal_basis(structure, dt, modes, y)
     if len(_BASES) >= _BASES_KEPT:
         _BASES.pop(next(iter(_BASES)))
     _BASES[key] = (structure, basis)
@@ -96,7 +98,23 @@ class ModalSolver(Solver):
             return Refusal("a train that accelerates or brakes runs with solver = \"fe\" only (the modal solver's "
                            "loads move at constant speed)", key="analysis.train_acceleration")
         why = modal_refusal(case)
+        if why is None and several_trains(case):
+            return Refusal("several trains, a reverse run or a delay run with solver = \"fe\" (the modal solver "
+                           "takes one train forward from t = 0)", key="trains" if len(case.train_runs) > 1 else
+                           "train.direction" if case.train_runs[0].reverse else "train.delay_s")
         return None if why is None else Refusal(why)
+
+    def with_time_step(self, case: Case, structure: Structure) -> Case:
+        """The automatic step (:meth:`Solver.with_time_step`); on a deck with torsion
+        :data:`~railbridge.model.time_step.MODAL_TORSION_STEPS_PER_CUTOFF` steps a cut-off period."""
+        if not structure.has_torsion:
+            return super().with_time_step(case, structure)
+        return _Torsion().with_time_step(case, structure)
+
+    def time_step_notes(self, case: Case, structure: Structure) -> list[str]:
+        if not structure.has_torsion:
+            return super().time_step_notes(case, structure)
+        return _Torsion().time_step_notes(case, structure)
 
     def prepare(self, case: Case, structure: Structure | None = None, *, force: bool | None = None) -> Prepared:
         """The modes of the deck (:func:`railbridge.modal.basis.modal_basis`), after the same
@@ -122,13 +140,15 @@ class ModalSolver(Solver):
         notes += guards.time_step_warnings(case, structure)
         notes += self.time_step_notes(case, structure)
         notes += guards.structure_warnings(case, structure)
-        basis = _basis(structure, a.dt, a.modes)
+        y = case.line(case.train_runs[0].line).y  # the loads' line (a deck with torsion: w + y phi)
+        basis = _basis(structure, a.dt, a.modes, y)
         log.info("modal solver: %s", basis.note)
         for note in notes:
             log.warning("%s", note)
         recursion = ModalRecursion(modes=basis.n_modes, max_frequency_hz=float(basis.frequencies[-1]))
         return Prepared(case, structure, recursion, output_observation(structure, case.outputs), math.inf,
-                        warnings=tuple(notes), setup=basis, sections=section_plan(case, structure), solver=self.name)
+                        warnings=tuple(notes), setup=basis, sections=section_plan(case, structure), solver=self.name,
+                        torsion=torsion_plan(case, structure))
 
     def run_many(self, prepared: Prepared, speeds_kmh) -> list[RunResult]:
         """The passages of the time integration (same start, duration and time grid), from
@@ -139,11 +159,11 @@ class ModalSolver(Solver):
         passages = make_passages(p.case, speeds_kmh)
         t0 = time.perf_counter()
         hists, _ = integrate_passages(p.setup, p.observation, passages, p.structure.cutoff_hz)
-        forces = self.section_forces(p, passages) if p.sections is not None else [None] * len(passages)
-        elapsed = time.perf_counter() - t0  # the recursion, the filter and the section forces
+        forces, torsion = self._forces(p, passages)
+        elapsed = time.perf_counter() - t0  # the recursion, the filter, the section forces and torques
         total = sum(q.n_steps for q in passages) or 1
-        return [run_result(p, q, h, elapsed * q.n_steps / total, filtered=h.acceleration_filtered, forces=f)
-                for q, h, f in zip(passages, hists, forces)]
+        return [run_result(p, q, h, elapsed * q.n_steps / total, filtered=h.acceleration_filtered, forces=f, torsion=t)
+                for q, h, f, t in zip(passages, hists, forces, torsion)]
 
     def maxima(self, prepared: Prepared, speeds_kmh, n_full: int | None = None) -> list[PassageMaxima]:
         """Each passage's maxima straight from the modal kernels
@@ -153,7 +173,7 @@ class ModalSolver(Solver):
         kernels' path does not apply (``passage_maxima`` returns None) through
         :meth:`run_many` as every method."""
         from ..modal.solver import passage_maxima
-        from ..post.envelopes import envelope_row, force_maxima
+        from ..post.envelopes import envelope_row, force_maxima, torsion_maxima
 
         p = prepared
         case = p.case
@@ -164,14 +184,16 @@ class ModalSolver(Solver):
         got = passage_maxima(p.setup, p.observation, passages, p.structure.cutoff_hz, n)
         if got is None:
             return super().maxima(prepared, speeds, n_full)
-        forces = self.section_forces(p, passages) if p.sections is not None else [None] * len(passages)
-        elapsed = time.perf_counter() - t0  # the kernels' maxima and the section forces
+        forces, torsion = self._forces(p, passages)
+        elapsed = time.perf_counter() - t0  # the kernels' maxima, the section forces and torques
         dt, cutoff = case.analysis.dt, float(p.structure.cutoff_hz)
         total = sum(q.n_steps for q in passages) or 1
         out = []
-        for q, r, f in zip(passages, got, forces):
+        for q, r, f, tr in zip(passages, got, forces, torsion):
             extra = force_maxima(f) if f is not None else []
             extra += [{}] * (n - len(extra))  # forces are of the case's own points, not a deck grid's
+            if tr is not None:
+                extra = [{**e, **t} for e, t in zip(extra, torsion_maxima(tr, n))]
             rows = tuple(envelope_row(r.speed_kmh, case.outputs[j].name, float(case.outputs[j].x), float(r.max_displacement[j]),
                                       float(r.step_max_displacement[j]) * dt, float(r.max_acceleration[j]),
                                       float(r.step_max_acceleration[j]) * dt, float(r.max_acceleration_raw[j]), cutoff,
@@ -183,27 +205,81 @@ class ModalSolver(Solver):
                 top = case.outputs[r.grid_output]
                 grid = envelope_row(r.speed_kmh, top.name, float(top.x), nan, nan, r.grid_max_acceleration,
                                     r.grid_step * dt, nan, cutoff)
-            out.append(PassageMaxima(r.speed_kmh, rows, grid, elapsed * q.n_steps / total, q.n_steps, None, f))
+            out.append(PassageMaxima(r.speed_kmh, rows, grid, elapsed * q.n_steps / total, q.n_steps, None, f, tr))
         return out
 
-    def section_forces(self, p: Prepared, passages) -> list:
+    def _forces(self, p: Prepared, passages) -> tuple[list, list]:
+        """The bending moments and shears (``p.sections``) and the torsional moments and twist
+        (``p.torsion``) of modal passages, None where the case has none: from one pass that
+        observes the modal coordinates."""
+        none = [None] * len(passages)
+        if p.sections is None and p.torsion is None:
+            return none, none
+        if p.torsion is None:  # the plane deck (and a chain's deck-by-deck sections): as before torsion
+            return self.section_forces(p, passages), none
+        coords = self._coordinates(p, passages)
+        forces = self.section_forces(p, passages, coords) if p.sections is not None else none
+        torsion = self.torsion(p, passages, coords) if p.torsion is not None else none
+        return forces, torsion
+
+    def _coordinates(self, p: Prepared, passages) -> list:
+        """The modal coordinates q, q' and q'' of every passage (``ModalHistory`` whose
+        displacement, velocity and acceleration are those of the modes), observed as rows of
+        the identity appended to the mode shapes (virtual DOFs past the finite-element ones),
+        in a pass of their own so that the outputs' histories do not depend on them."""
+        from ..integrate.base import Observation
+        from ..modal.solver import integrate_passages
+
+        basis = p.setup
+        m = basis.n_modes
+        ext = replace(basis, vectors=np.vstack([basis.vectors, np.eye(m)]))
+        hists, _ = integrate_passages(ext, Observation.of_dofs(basis.vectors.shape[0] + np.arange(m)), passages,
+                                      p.structure.cutoff_hz, velocity=True, filtered=False)
+        return hists
+
+    def torsion(self, p: Prepared, passages, coords) -> list:
+        """The :class:`~railbridge.fe.torsion.TorsionResult` of modal passages: the torques by
+        the mode-acceleration method (the rows' static part of the current loads, exact
+        whatever the modes kept, plus ``A q'' + B q'``, :func:`~railbridge.fe.section_forces.modal_maps`'
+        maps of the torque rows), the twists by the same method (a static part exact at the
+        twist's kinks under the axles, where a sum of a few torsional modes converges slowly)."""
+        plan = p.torsion
+        basis = p.setup
+        n_sec = plan.n_sec
+        idx, w = plan.rows.idx, plan.rows.weights
+        phi = basis.vectors[idx]  # (rows, k, modes)
+        gu = np.einsum("rk,rkm->rm", w[:, 0], phi)
+        gv = np.einsum("rk,rkm->rm", w[:, 1], phi)
+        ga = np.einsum("rk,rkm->rm", w[:, 2], phi)
+        om = 2 * np.pi * basis.frequencies
+        z = basis.damping_ratios
+        A = ga - gu / (om * om)  # torques, then twists (whose gv, ga are 0)
+        B = gv - gu * 2 * z / om
+        y = p.case.line(p.case.train_runs[0].line).y
+        dt = p.case.analysis.dt
+        out = []
+        for q, h in zip(passages, coords):
+            n = h.displacement.shape[0]
+            pos = q.pos0[None, :] + q.speed * (np.arange(n) * dt)[:, None]
+            ys = np.full(q.loads.size, y)
+            f = plan.static_terms(pos, q.loads, ys) + h.acceleration @ A.T + h.velocity @ B.T
+            f[:, :n_sec] += plan.axle_terms(pos, q.loads * y)
+            out.append(plan.of(f[:, :n_sec], f[:, n_sec:], dt))
+        return out
+
+    def section_forces(self, p: Prepared, passages, coords=None) -> list:
         """The :class:`~railbridge.fe.section_forces.InternalForces` of modal passages
         (``p.sections``; mode-acceleration method, :func:`~railbridge.fe.section_forces.modal_maps`),
         in a pass of their own so that the outputs' histories do not depend on them: the modal
         accelerations and velocities themselves are observed, as rows of the identity appended
         to the mode shapes (virtual DOFs past the finite-element ones)."""
         from ..fe.section_forces import modal_maps
-        from ..integrate.base import Observation
-        from ..modal.solver import integrate_passages
 
         basis = p.setup
         parts = _deck_parts(p) if p.structure.blocks else None
         if parts is not None:  # a chain of independent decks: each deck's sections from its own modes
             return _chain_section_forces(p, passages, parts)
-        m = basis.n_modes
-        ext = replace(basis, vectors=np.vstack([basis.vectors, np.eye(m)]))
-        hists, _ = integrate_passages(ext, Observation.of_dofs(basis.vectors.shape[0] + np.arange(m)), passages,
-                                      p.structure.cutoff_hz, velocity=True, filtered=False)
+        hists = coords if coords is not None else self._coordinates(p, passages)
         A, B = modal_maps(p.sections.sections, basis.vectors, basis.frequencies, basis.damping_ratios)
         return [p.sections.modal_forces(h.acceleration, h.velocity, q.pos0, q.speed, p.case.analysis.dt, q.loads, A, B)
                 for q, h in zip(passages, hists)]
@@ -279,3 +355,12 @@ def _chain_section_forces(p: Prepared, passages, parts) -> list:
                                   np.ascontiguousarray(B[np.ix_(cols, modes)]), (e0, e1)))
     return [p.sections.modal_forces_by_deck(parts_q, q.pos0, q.speed, p.case.analysis.dt, q.loads, x_line)
             for q, parts_q in zip(passages, by_passage)]
+
+
+class _Torsion(Solver):
+    """The modal recursion's time-step rules on a deck with torsion (not registered)."""
+
+    name = "modal"
+    steps_per_cutoff = MODAL_TORSION_STEPS_PER_CUTOFF
+    warn_steps_per_cutoff = MODAL_TORSION_STEPS_PER_CUTOFF
+    time_step_error = "2 % off the deck axis at 25 steps, 26 % at 6"
