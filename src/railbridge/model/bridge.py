@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import FieldError
+from .deck_joints import MAX_JOINT_GAP, Bearing, check_joints
 from .eurocode import BRIDGE_TYPES, code_damping_ratio
 from .torsion import DeckTorsion, check_torsion
 
@@ -259,7 +260,7 @@ class Bridge:
         if all(k is None for k in rot):
             rot = ()
         object.__setattr__(self, "support_rotation", rot)
-        _check_joints(self)
+        check_joints(self, (RayleighDamping, RatioDamping))
         pm = tuple((float(x), float(m)) for x, m in self.point_masses)
         for i, (x, m) in enumerate(pm):  # the order given (the case file's [[bridge.point_mass]])
             if not (math.isfinite(x) and -1e-9 <= x <= self.length + 1e-9):
@@ -483,119 +484,6 @@ class Bridge:
         """Closed-form n-th frequency [Hz] of a simply supported span (the longest by default)."""
         L = max(self.spans) if span is None else span
         return n * n * math.pi / (2 * L * L) * math.sqrt(self.EI / self.mass)
-
-
-@dataclass(frozen=True)
-class Bearing:
-    """One bearing of the deck (:attr:`Bridge.bearings`).
-
-    Attributes
-    ----------
-    x : float
-        Position [m].
-    support : int
-        The support it belongs to (0 .. n_spans).
-    deck : int
-        The deck unit it carries (:attr:`Bridge.decks`).
-    side : {"left", "right"}
-        The end of the deck it carries (a bearing under a continuous support: "left", of the
-        span to its right).
-    stiffness : float or None
-        Vertical stiffness [N/m]; None rigid.
-    """
-
-    x: float
-    support: int
-    deck: int
-    side: str
-    stiffness: float | None
-
-
-#: Widest joint gap [m]: expansion joints of railway decks open by a few centimetres to a few
-#: decimetres; a gap of metres is a span, and should be modelled as one.
-MAX_JOINT_GAP = 2.0
-
-
-def _check_joints(b: Bridge) -> None:
-    """Validate and normalise the joint fields of ``b`` (ValueError naming the field)."""
-    n = len(b.spans)
-    joints = tuple(b.joints)
-    if joints and len(joints) != n - 1:
-        raise FieldError("joints", f"joints needs one value per intermediate support ({n - 1}), got {len(joints)}")
-    if any(not isinstance(j, (bool, np.bool_)) for j in joints):
-        raise FieldError("joints", f"joints must be booleans (true: a deck joint at that support), got {joints!r}")
-    joints = tuple(bool(j) for j in joints)
-    if not any(joints):
-        joints = ()  # no joint: the same bridge as without
-    object.__setattr__(b, "joints", joints)
-    gap = b.joint_gap
-    if not (isinstance(gap, (int, float)) and math.isfinite(gap) and 0 <= gap <= MAX_JOINT_GAP):
-        raise FieldError("joint_gap", f"joint_gap must be a length from 0 to {MAX_JOINT_GAP:g} m, got {gap!r}")
-    object.__setattr__(b, "joint_gap", float(gap))
-    extras = [name for name, v in (("joint_gap", gap), ("bearing_stiffness", b.bearing_stiffness),
-                                   ("pier_stiffness", b.pier_stiffness), ("pier_mass", b.pier_mass),
-                                   ("deck_damping", b.deck_damping)) if v]
-    if not joints:
-        if extras:
-            raise FieldError(extras[0], f"{', '.join(extras)} describe(s) deck joints, but the deck has none (joints)")
-        return
-    if b.has_overhangs:
-        raise FieldError("joints", "a chain of decks (joints) with overhangs beyond its end supports is not modelled")
-    for j, cut in enumerate(joints, start=1):
-        if cut and b.rotation_stiffness[j] is not None:
-            raise FieldError("support_rotational_stiffness", f"support {j + 1} is a deck joint: each deck end rotates on its own bearing, so it "
-                             "takes no rotational stiffness")
-    n_bearings = n + 1 + sum(joints)
-    kb = tuple(b.bearing_stiffness)
-    if kb:
-        if len(kb) != n_bearings:
-            raise FieldError("bearing_stiffness", f"bearing_stiffness needs one value per bearing ({n_bearings}: one per support, two "
-                             f"at each of the {sum(joints)} joints), got {len(kb)}")
-        if any(k is not None for k in b.support_stiffness):
-            raise FieldError("bearing_stiffness", "give the bearings' stiffness either by support_stiffness or by bearing_stiffness, "
-                             "not both")
-        for k in kb:
-            if k is not None and not (math.isfinite(k) and k > 0):
-                raise FieldError("bearing_stiffness", f"a bearing stiffness must be > 0 N/m or rigid, got {k}")
-    object.__setattr__(b, "bearing_stiffness", kb)
-    kp = tuple(b.pier_stiffness)
-    if kp:
-        if len(kp) != n - 1:
-            raise FieldError("pier_stiffness", f"pier_stiffness needs one value per intermediate support ({n - 1}), got {len(kp)}")
-        for j, k in enumerate(kp):
-            if k is None:
-                continue
-            if not (math.isfinite(k) and k > 0):
-                raise FieldError("pier_stiffness", f"a pier stiffness must be > 0 N/m or rigid, got {k}")
-            if not joints[j]:
-                raise FieldError("pier_stiffness", f"support {j + 2} is no joint: the deck is continuous over it and its spring is "
-                                 "its support_stiffness; a pier_stiffness there must be rigid")
-        if all(k is None for k in kp):
-            kp = ()
-    object.__setattr__(b, "pier_stiffness", kp)
-    mp = tuple(float(m) for m in b.pier_mass)
-    if mp:
-        if len(mp) != n - 1:
-            raise FieldError("pier_mass", f"pier_mass needs one value per intermediate support ({n - 1}), got {len(mp)}")
-        for j, m in enumerate(mp):
-            if not (math.isfinite(m) and m >= 0):
-                raise FieldError("pier_mass", f"a pier-head mass must be >= 0 kg, got {m}")
-            if m > 0 and b.pier_stiffnesses[j] is None:
-                raise FieldError("pier_mass", f"a pier-head mass at support {j + 2} needs an elastic pier there (pier_stiffness): "
-                                 "on a rigid pier it does not move")
-        if not any(mp):
-            mp = ()
-    object.__setattr__(b, "pier_mass", mp)
-    dd = tuple(b.deck_damping)
-    n_decks = sum(joints) + 1
-    if dd:
-        if len(dd) != n_decks:
-            raise FieldError("damping", f"deck_damping needs one damping per deck ({n_decks}), got {len(dd)}")
-        if not all(isinstance(d, (RayleighDamping, RatioDamping)) for d in dd):
-            raise FieldError("damping", "deck_damping must hold RayleighDamping or RatioDamping values")
-        if all(d == dd[0] for d in dd) and dd[0] == b.damping:
-            dd = ()
-    object.__setattr__(b, "deck_damping", dd)
 
 
 #: Longest overhang as a share of the end span it continues.  A uniform deck overhanging its
