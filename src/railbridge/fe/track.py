@@ -142,14 +142,8 @@ def rail_nodes(deck_x: np.ndarray, track: Track) -> np.ndarray:
 
 
 def _hermite_row(x_nodes, dofs, s):
-    """(dofs(4), N(4), dN/dx(4)) of a Hermite line at s."""
-    e = locate(x_nodes, s)
-    h = x_nodes[e + 1] - x_nodes[e]
-    xi = (s - x_nodes[e]) / h
-    n = np.array([1 - 3 * xi**2 + 2 * xi**3, h * (xi - 2 * xi**2 + xi**3), 3 * xi**2 - 2 * xi**3, h * (xi**3 - xi**2)])
-    dn = np.array([(-6 * xi + 6 * xi**2) / h, 1 - 4 * xi + 3 * xi**2, (6 * xi - 6 * xi**2) / h, -2 * xi + 3 * xi**2])
-    d = np.array([dofs[e, 0], dofs[e, 1], dofs[e + 1, 0], dofs[e + 1, 1]])
-    return d, n, dn
+    """(dofs(4), N(4), dN/dx(4)) of a Hermite line at s (on the element that holds s)."""
+    return _row_on(x_nodes, dofs, s, locate(x_nodes, s))
 
 
 class _Blocks:
@@ -369,7 +363,8 @@ def deck_element(mesh: DeckMesh, x: float) -> int:
 
 
 def _row_on(x_nodes, dofs, s, e):
-    """:func:`_hermite_row` on element ``e``."""
+    """(dofs(4), N(4), dN/dx(4)) of a Hermite line at s, on element ``e`` (at a node, the
+    element the caller chose)."""
     h = x_nodes[e + 1] - x_nodes[e]
     xi = (s - x_nodes[e]) / h
     n = np.array([1 - 3 * xi**2 + 2 * xi**3, h * (xi - 2 * xi**2 + xi**3), 3 * xi**2 - 2 * xi**3, h * (xi**3 - xi**2)])
