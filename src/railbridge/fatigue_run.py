@@ -63,7 +63,9 @@ def fatigue_scope(case: Case) -> None:
     if not a.internal_forces:
         raise CaseError("fatigue needs the bending moment and shear histories: remove internal_forces = false",
                         key="analysis.internal_forces")
-    if a.resolved_solver in ("der", "lir"):
+    from .solvers import SOLVERS
+
+    if not SOLVERS[a.resolved_solver].histories:
         raise CaseError(f"solver = {a.resolved_solver!r} gives peak values, no histories to count cycles in: use "
                         "solver = \"modal\" (moving loads on the bare deck) or \"fe\"", key="analysis.solver")
     if a.train_acceleration != 0.0:

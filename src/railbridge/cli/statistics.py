@@ -93,7 +93,9 @@ def cmd_uncertainty(args) -> int:
     if case.uncertainty is None:
         raise CaseError("the case has no [uncertainty] table (the sampled inputs and their distributions); see the "
                         "README, Uncertainty", key="uncertainty", source=args.case)
-    if case.analysis.resolved_solver in ("der", "lir"):
+    from ..solvers import SOLVERS
+
+    if not SOLVERS[case.analysis.resolved_solver].histories:  # peak estimates: nothing to sample a history of
         raise CaseError(f"solver = {case.analysis.resolved_solver!r} runs through `railbridge sweep` only; use "
                         "\"modal\" or \"fe\" for an uncertainty study", key="analysis.solver", source=args.case)
     if args.samples is not None:

@@ -9,6 +9,7 @@ from .. import library
 from ..errors import CaseError
 from ..model.analysis import OutputPoint
 from ..model.bridge import Bridge
+from ..model.train_models import missing_data
 from ..model.fatigue import (
     EFFECTS, SN_CURVES, FatigueDetail, FatigueSettings, SNCurve, TrafficEntry, en1993_direct, en1993_shear,
 )
@@ -119,12 +120,9 @@ def _traffic(t: Table, base_dir: Path, train_model: str) -> TrafficEntry:
     except CaseError as exc:
         raise CaseError(exc.detail + (f" ({path})" if name.endswith(".toml") else " (or give a train file ending in .toml)"),
                         key=t.path + ".train", source=t.source) from None
-    if train_model == "sprung-mass" and train.vehicles is None:
-        raise t.error("train", f"{train.name} has no vehicle data, but [train] model = \"sprung-mass\": the traffic "
-                               "runs with the case's train model; use model = \"moving-loads\" or a train with vehicles")
-    if train_model == "multibody" and train.cars is None:
-        raise t.error("train", f"{train.name} has no car data, but [train] model = \"multibody\": the traffic runs "
-                               "with the case's train model")
+    missing = missing_data(train, train_model)  # the traffic runs with the case's train model
+    if missing is not None:
+        raise t.error("train", f"[train] model = {train_model!r}, which the traffic runs with: {missing}")
     from ..model.limits import check_speed
 
     speed = check_speed(t.raw("speed_kmh", required=True), t.error, "speed_kmh")
