@@ -315,6 +315,22 @@ def _call(argv):
     return rc, out.getvalue(), err.getvalue()
 
 
+def sweep_refuses(workspace, content: str, words, monkeypatch, argv=("sweep", "bad.toml", "--out", "prev")):
+    """``content`` as bad.toml in ``workspace``, run by ``argv``: exit 2, no traceback, every
+    one of ``words`` in the message, and no file changed in the folder."""
+    (workspace / "bad.toml").write_text(content, encoding="utf-8")
+    (workspace / "prev").mkdir(exist_ok=True)
+    monkeypatch.setattr(executors, "CONNECT_TIMEOUT_S", 1.0)
+    monkeypatch.chdir(workspace)
+    before = _tree(workspace)
+    rc, out, err = _call(list(argv))
+    assert rc == 2, (rc, out, err)
+    assert "Traceback" not in err and "Traceback" not in out
+    for w in words:
+        assert w in err, f"{w!r} not in {err!r}"
+    assert _tree(workspace) == before, "the failing command changed files in the folder"
+
+
 @pytest.mark.parametrize("name, argv, content, words", CASES, ids=[c[0] for c in CASES])
 def test_bad_input_is_a_clear_error(name, argv, content, words, workspace, earlier_results, monkeypatch):
     import shutil

@@ -11,8 +11,7 @@ import tomllib
 
 import pytest
 
-from railbridge import executors
-from test_bad_inputs import BASE, TRACK, _call, _tree, edit, workspace  # noqa: F401 (fixture)
+from test_bad_inputs import BASE, TRACK, edit, sweep_refuses, workspace  # noqa: F401 (fixture)
 
 #: A valid deck with torsion and one eccentric line (the reference deck as a box).
 TORSION = edit(BASE, "mass = 21080.0          # kg/m", "mass = 21080.0\nGJ = 5e10\npolar_mass = 4e5")
@@ -143,17 +142,7 @@ CASES = [
 
 @pytest.mark.parametrize("name, content, words", CASES, ids=[c[0] for c in CASES])
 def test_bad_torsion_input_is_a_clear_error(name, content, words, workspace, monkeypatch):
-    (workspace / "bad.toml").write_text(content, encoding="utf-8")
-    (workspace / "prev").mkdir(exist_ok=True)
-    monkeypatch.setattr(executors, "CONNECT_TIMEOUT_S", 1.0)
-    monkeypatch.chdir(workspace)
-    before = _tree(workspace)
-    rc, out, err = _call(list(SWEEP))
-    assert rc == 2, (rc, out, err)
-    assert "Traceback" not in err and "Traceback" not in out
-    for w in words:
-        assert w in err, f"{w!r} not in {err!r}"
-    assert _tree(workspace) == before, "the failing command changed files in the folder"
+    sweep_refuses(workspace, content, words, monkeypatch, SWEEP)
 
 
 def test_valid_torsion_cases_are_accepted():

@@ -34,6 +34,7 @@ from ..model.limits import MAX_ELEMENTS_PER_SPAN
 from ..model.track import Track
 from .assembly import assemble_band, half_bandwidth
 from .eigen import Modes, eigenmodes
+from .lines import line_layers
 
 __all__ = ["build_chain", "independent_blocks", "block_modes", "chain_modes", "deck_rayleigh_of_elements"]
 
@@ -254,18 +255,9 @@ def _assemble_track(bridge: Bridge, mesh, track: Track, rayleigh):
         raise NotImplementedError("deck_damping_only = false with deck joints")  # refused by the case reader
     for r, (kb, mb) in zip(rayleigh, ta.deck_parts):
         C += r.alpha * assemble_band(ta.n_dof, u, mb) + r.beta * assemble_band(ta.n_dof, u, kb)
-    point_layers: dict = {}
-    columns: dict = {}
-    if ta.sleeper_x.size:
-        point_layers["sleeper"] = (ta.sleeper_x, ta.sleeper_dofs)
-        if np.all(ta.ballast_dofs >= 0):
-            point_layers["ballast"] = (ta.sleeper_x, ta.ballast_dofs)
-        columns = {"x": ta.sleeper_x, "sleeper": ta.sleeper_dofs, "ballast": ta.ballast_dofs,
-                   "sub_ballast": ta.sub_ballast_dofs}
+    point_layers, columns = line_layers(ta, ta.lines[0])  # the chain's one track line
     K_deck = assemble_band(ta.n_dof, u, ta.deck_stiffness)
     M_deck = assemble_band(ta.n_dof, u, ta.deck_mass)
-    if ta.deck_axial_dofs is not None:
-        columns = {"deck_axial": ta.deck_axial_dofs, "rail_axial": ta.rail_axial_dofs}
     asm = _Assembled(K, M, K_deck, M_deck, None, ta.deck_dofs, ta.rail_x, ta.rail_dofs, ta.deck_mass_per_m,
                      point_layers, columns)
     return asm, C, ta.pier_dofs
