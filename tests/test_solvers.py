@@ -177,3 +177,26 @@ def test_keys_the_named_method_does_not_read_are_reported(caplog):
     data["analysis"].update(solver="fe", modes=5)
     with pytest.raises(CaseError, match="analysis.modes.*read by the modal solver only"):
         parse_case(data)
+
+
+def test_a_method_says_whether_a_callers_bare_deck_is_its_model():
+    """The design check builds the bare deck once and hands it to the trains' set-ups where
+    the method would build that same model (contract item 13): the modal recursion on the
+    case's own bridge without a track; never the time integration (it builds its own, with
+    the track), nor for another bridge or a case with a track."""
+    import dataclasses
+
+    from railbridge.fe.structure import build_structure
+
+    case = _case("modal")
+    deck = build_structure(case.bridge, None, cutoff_hz=case.analysis.cutoff_frequency)
+    assert get_solver("modal").reuses_model(case, deck)
+    assert not get_solver("fe").reuses_model(case, deck)
+    other = dataclasses.replace(case, bridge=dataclasses.replace(case.bridge, mass=1.1 * case.bridge.mass))
+    assert not get_solver("modal").reuses_model(other, deck)
+    from importlib import resources
+
+    text = (resources.files("railbridge") / "examples" / "reference-viaduct-track.toml").read_text(encoding="utf-8")
+    track = parse_case(tomllib.loads(text))
+    assert track.track is not None
+    assert not get_solver("modal").reuses_model(track, deck)

@@ -65,7 +65,7 @@ from .. import resource_guards
 from ..model.analysis import OutputPoint
 from ..model.limits import force_requested
 from ..solve import maxima, no_internal_forces, prepare
-from ..solvers import resolve
+from ..solvers import get_solver, resolve
 from ..solvers.base import output_observation
 from ..sweep import refine_peaks
 from .basis import basis_items, check_basis
@@ -224,10 +224,8 @@ def _train_setup(case: Case, structure):
     """``(case, prepared, grid)`` of one train of the check: the method's set-up (with its
     guards and refusals) and the deck grid added to the outputs."""
     # the check's own deck model (built by design_check with the case's cut-off) where it is the
-    # one the method would build -- the modal solver on the bare deck of this mass and damping:
-    # built once for every train
-    shared = structure is not None and case.analysis.solver == "modal" and structure.track is None \
-        and case.track is None and structure.bridge == case.bridge
+    # one the method would build (the modal solver's bare deck): built once for every train
+    shared = structure is not None and get_solver(case.analysis.solver).reuses_model(case, structure)
     return _with_deck_grid(case, prepare(case, structure if shared else None))
 
 

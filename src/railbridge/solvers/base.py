@@ -41,6 +41,8 @@ The contract (in the manner of ``scipy.integrate.OdeSolver``):
     never forms the histories (the modal kernels); False when it is :meth:`run_many`
     reduced (the default :meth:`maxima`), so that a sweep that keeps few histories takes
     :meth:`run_many` and holds the histories it keeps rather than integrate them again.
+13. ``reuses_model(case, structure) -> bool`` -- whether a model a caller built (the design
+    check's bare deck) is the one :meth:`prepare` would build, so that it may be shared.
 
 Every method returns the same :class:`RunResult` (or :class:`PassageMaxima`), so post/, io/,
 plot/ and report/ never ask which method ran.
@@ -326,6 +328,13 @@ class Solver:
     def basis(self, prepared: Prepared):
         """The modal basis a set-up superposes (None unless the method is modal)."""
         return None
+
+    def reuses_model(self, case: Case, structure: Structure) -> bool:
+        """Whether ``structure``, built by a caller (the design check's bare deck of the
+        case's bridge and cut-off), is the model :meth:`prepare` would build for ``case``,
+        so that the caller may pass it in and every train shares it (item 13 of the
+        contract).  False by default: the method builds its own."""
+        return False
 
     def model_and_step(self, case: Case, structure: Structure | None, build) -> tuple[Case, Structure | None]:
         """``(case, structure)`` ready for the guards that need a time step: where the case

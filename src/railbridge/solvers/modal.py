@@ -115,6 +115,11 @@ class ModalSolver(Solver):
             return super().time_step_notes(case, structure)
         return _Torsion().time_step_notes(case, structure)
 
+    def reuses_model(self, case: Case, structure: Structure) -> bool:
+        """The modal recursion runs on the bare deck: a bare-deck model of the case's own
+        bridge (mass, damping, sections) is the one it would build."""
+        return structure.track is None and case.track is None and structure.bridge == case.bridge
+
     def prepare(self, case: Case, structure: Structure | None = None, *, force: bool | None = None) -> Prepared:
         """The modes of the deck (:func:`railbridge.modal.basis.modal_basis`), after the same
         guards as the time integration (resources, time step, unit slips)."""
