@@ -486,16 +486,18 @@ class SectionPlan:
         (n_steps + 1, 2 n_sec), the axle terms added (see :func:`section_history`)."""
         return self.of(*forces_from_rows(self.sections, recorded, pos0, speed, dt, values, acc))
 
-    def modal_passages(self, basis, passages, A, B) -> list[InternalForces]:
+    def modal_passages(self, basis, passages, A, B, observe=None) -> list[InternalForces]:
         """:class:`InternalForces` of modal passages at constant speed (``basis``: their
         :class:`~railbridge.modal.ModalBasis`): the modal accelerations and velocities
         through :func:`modal_maps`' ``A``, ``B``, plus the static forces of the loads at every
         step -- the modal force ``sum_k F_k N(s_k) . z`` of the influence vectors ``z`` --
         and the axles' local terms (:func:`_load_terms`' sums), for all the passages in one
-        compiled loop (:func:`railbridge.modal.modal_section_forces`)."""
+        compiled loop (:func:`railbridge.modal.modal_section_forces`; ``observe``: the outputs'
+        histories it fills from the same recursion, see there)."""
         from ..modal import modal_section_forces
 
-        moment, shear, hi, lo, starts = modal_section_forces(basis, passages, self.sections, A, B, self.n_points)
+        moment, shear, hi, lo, starts = modal_section_forces(basis, passages, self.sections, A, B, self.n_points,
+                                                             observe)
         return [self._result(moment[a:a + q.n_steps + 1], shear[a:a + q.n_steps + 1], hi[b], lo[b])
                 for b, (a, q) in enumerate(zip(starts, passages))]
 

@@ -73,6 +73,8 @@ def write_text_atomic(target: str | Path, text: str) -> Path:
 
 
 def _fmt(v: Any) -> str:
+    if type(v) is float:  # the common case first: an integral float below 1e15 too, repr(140.0) == "140.0"
+        return repr(v)
     if isinstance(v, str):
         return v
     f = float(v)
@@ -86,8 +88,7 @@ def write_envelope_csv(target: str | Path, envelope: Envelope) -> Path:
     w = csv.writer(buf, lineterminator="\n")
     names = list(envelope.columns)
     w.writerow(names)
-    for row in envelope.rows():
-        w.writerow([_fmt(row[k]) for k in names])
+    w.writerows([_fmt(row[k]) for k in names] for row in envelope.rows())
     return write_text_atomic(target, buf.getvalue())
 
 
@@ -103,25 +104,40 @@ def write_deck_forces_csv(target: str | Path, records: Sequence[dict]) -> Path:
     with ``sections``): per speed and deck-grid section the extremes of the moment [N m] and
     shear [N] of the passage and of the train's static passage; ``side`` is ``left`` or
     ``right`` of ``x_m`` (the shear jumps at supports)."""
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(DECK_FORCE_COLUMNS)
+    # every field is a number or left / right: no field the csv module would quote, so the
+    # rows are joined here (the csv writer and a _fmt call per number were most of the time
+    # of a 321-speed sweep's file, 3500 rows)
+    lines = [",".join(DECK_FORCE_COLUMNS)]
     fixed: dict = {}  # the sections and the static passage: the same at every speed, formatted once
     for rec in records:
         s = rec["sections"]
-        key = repr((s["x"], s["side"], s["static_max"], s["static_min"]))
+        key = _values_key(s["x"], s["side"], s["static_max"], s["static_min"])
         cols = fixed.get(key)
         if cols is None:
             n = len(s["x"])
             smax = np.asarray(s["static_max"])[:, -n:]
             smin = np.asarray(s["static_min"])[:, -n:]
-            cols = fixed[key] = [(_fmt(s["x"][j]), "right" if s["side"][j] > 0 else "left", _fmt(smax[0, j]),
-                                  _fmt(smin[0, j]), _fmt(smax[1, j]), _fmt(smin[1, j])) for j in range(n)]
+            cols = fixed[key] = [(f"{_fmt(s['x'][j])},{'right' if s['side'][j] > 0 else 'left'}",
+                                  f"{_fmt(smax[0, j])},{_fmt(smin[0, j])},{_fmt(smax[1, j])},{_fmt(smin[1, j])}")
+                                 for j in range(n)]
         speed = _fmt(rec["speed_kmh"])
         (m_hi, v_hi), (m_lo, v_lo) = s["max"], s["min"]
-        for j, (x, side, a, b, c, d) in enumerate(cols):
-            w.writerow([speed, x, side, _fmt(m_hi[j]), _fmt(m_lo[j]), _fmt(v_hi[j]), _fmt(v_lo[j]), a, b, c, d])
-    return write_text_atomic(target, buf.getvalue())
+        lines += [f"{speed},{where},{a},{b},{c},{d},{static}" for (where, static), a, b, c, d in
+                  zip(cols, _fmts(m_hi), _fmts(m_lo), _fmts(v_hi), _fmts(v_lo))]
+    return write_text_atomic(target, "\n".join(lines) + "\n")
+
+
+def _fmts(values) -> list[str]:
+    """:func:`_fmt` of each of ``values``, a float's ``repr`` taken directly."""
+    return [repr(v) if type(v) is float else _fmt(v) for v in values]
+
+
+def _values_key(*values) -> tuple:
+    """A key equal for equal lists of numbers bit for bit (-0.0 is not 0.0: they print
+    differently), from their float64 bytes and shapes: ``repr`` of the lists, which was the
+    key, cost a third of the file's time."""
+    arrays = [np.asarray(v, dtype=np.float64) for v in values]
+    return tuple((a.shape, a.tobytes()) for a in arrays)
 
 
 def write_influence_csv(target: str | Path, lines) -> Path:

@@ -33,7 +33,7 @@ import numpy as np
 
 from ..fe.shape import hermite
 from ..post.filter_kernels import carve as _carve
-from ._kernels import _first_step_at, _passage_modes, _passage_scratch
+from ._kernels import _first_step_at, _observe, _passage_modes, _passage_scratch
 
 __all__ = ["BLOCK", "element_steps", "axle_terms", "static_rows", "passage_forces", "modal_section_forces"]
 
@@ -157,7 +157,7 @@ def axle_terms(line_x, dt, pos0, loads, v, bounds, cursor, r0, r1, ptr, order, s
 @nb.njit(cache=True, nogil=True)
 def passage_forces(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos0s, loads, speeds, starts, lengths,
                    z_line_x, z_cubics, sec_line_x, ptr, order, sec_off, sec_x, At, Bt, points,
-                   moment_out, shear_out, hi, lo, work):
+                   moment_out, shear_out, hi, lo, ht, disp_out, acc_out, qdd_out, work):
     """Section forces of a batch of modal passages (module docstring).
 
     Passage ``b`` (axles ``pos0s[b]`` [m] at t = 0, ``loads`` [N], speed ``speeds[b]`` [m/s],
@@ -175,8 +175,15 @@ def passage_forces(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos
     2 n_sec)); into rows ``starts[b] + i`` of ``moment_out`` and ``shear_out`` (float64
     (total rows, n_points)) the histories of the sections ``points`` (int64 (n_points,)).
     When ``sec_line_x`` is ``z_line_x`` (a line without zero-length elements) the axles'
-    element steps are found once for both.  ``work``: flat float64 scratch (shorter:
-    allocated here).  Returns False if a response is not finite."""
+    element steps are found once for both.
+
+    When ``disp_out`` has rows, the same recursion also gives what
+    :func:`~._kernels.modal_passages` writes for the observation ``ht`` (n_modes, n_obs)
+    into rows ``starts[b] + i`` of ``disp_out``, ``acc_out`` (float64 (total rows, n_obs))
+    and, when it has rows, ``qdd_out`` (float64 (total rows, n_modes)): the outputs' histories
+    without a second recursion (the same calls on the same coordinates, so the same bits;
+    tests/test_modal_shared.py).  Pass arrays of no rows otherwise.  ``work``: flat float64
+    scratch (shorter: allocated here).  Returns False if a response is not finite."""
     m = omega2.size
     n_cols = At.shape[1]
     uc = np.uintp(n_cols)
@@ -203,12 +210,17 @@ def passage_forces(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos
         # a non-finite value, once in the recursion's state, stays there: the last step tells
         for n in range(m):
             finite = finite and np.isfinite(accs[n, n_rows - 1]) and np.isfinite(vs[n, n_rows - 1])
+        a = starts[b]
+        if disp_out.shape[0] > 0:  # the outputs from these coordinates, as modal_passages observes them
+            _observe(qs, accs, ht, a, n_rows, disp_out, acc_out)
+            for i in range(n_rows if qdd_out.shape[0] > 0 else 0):
+                for n in range(m):
+                    qdd_out[a + i, n] = accs[n, i]
         element_steps(z_line_x, dt, pos0, v, n_rows - 1, z_bounds)
         if not same_line:
             element_steps(sec_line_x, dt, pos0, v, n_rows - 1, s_bounds)
         z_cursor[:] = 0
         s_cursor[:] = 0
-        a = starts[b]
         top = hi[b]
         bottom = lo[b]
         for r0 in range(0, n_rows, BLOCK):
@@ -235,12 +247,14 @@ def passage_forces(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos
                         top[c] = row[c]
                         bottom[c] = row[c]
                 else:  # column_extremes' scan, column by column: the first of equal values stays
+                    # (as selects, not branches: stored unconditionally, the loop runs in SIMD --
+                    # measured half the time of the branches' form -- with the same result)
                     for c in range(uc):
                         x = row[c]
-                        if x > top[c]:
-                            top[c] = x
-                        if x < bottom[c]:
-                            bottom[c] = x
+                        t = top[c]
+                        u = bottom[c]
+                        top[c] = x if x > t else t
+                        bottom[c] = x if x < u else u
                 for j in range(n_points):
                     c = points[j]
                     moment_out[a + i, j] = row[c]
@@ -283,7 +297,7 @@ def _distinct_sections(sec, z_cubics, At, Bt) -> tuple[np.ndarray, np.ndarray]:
     return np.array(keep, dtype=np.int64), rank
 
 
-def modal_section_forces(basis, passages, sec, A: np.ndarray, B: np.ndarray, n_points: int):
+def modal_section_forces(basis, passages, sec, A: np.ndarray, B: np.ndarray, n_points: int, observe=None):
     """The section forces of modal ``passages`` (:func:`passage_forces`): ``(moment, shear,
     hi, lo, starts)`` -- the histories of the first ``n_points`` sections, all passages' rows
     in one block (passage b's from row ``starts[b]``, ``n_steps + 1`` rows), and per passage
@@ -292,8 +306,10 @@ def modal_section_forces(basis, passages, sec, A: np.ndarray, B: np.ndarray, n_p
     ``basis``: the :class:`~railbridge.modal.basis.ModalBasis`; ``sec``: the
     :class:`~railbridge.fe.section_forces.DeckSections`; ``A``, ``B``: their
     :func:`~railbridge.fe.section_forces.modal_maps`.  The passages share their axle loads
-    and move forward at constant speed.  Raises FloatingPointError for a response that is
-    not finite."""
+    and move forward at constant speed.  ``observe``: ``(ht, disp, acc, qdd)`` to be filled,
+    from the same recursion, as :func:`~._kernels.modal_passages` fills them (the outputs'
+    histories of the same passages, rows from the same ``starts``; :func:`passage_forces`),
+    or None.  Raises FloatingPointError for a response that is not finite."""
     from ..fe.shape import compact_line
 
     lengths = np.array([q.n_steps + 1 for q in passages], dtype=np.int64)
@@ -322,13 +338,15 @@ def modal_section_forces(basis, passages, sec, A: np.ndarray, B: np.ndarray, n_p
     lo = np.empty((len(passages), n_cols))
     work = _work(4 * m * n_max + 2 * n_max + (2 * BLOCK + 4) * n_cols)
     line = np.ascontiguousarray(z_line_x)
+    if observe is None:
+        observe = (np.empty((m, 0)), np.empty((0, 0)), np.empty((0, 0)), np.empty((0, m)))
     finite = passage_forces(basis.line_x, basis.element_cubics, basis.coefficients, omega * omega,
                             2 * basis.damping_ratios * omega, basis.dt, pos0s, loads, speeds, starts, lengths,
                             line, np.ascontiguousarray(z_cubics[:, :, cols]),
                             line if z_line_x is sec.line_x else sec.line_x, ptr, order,
                             np.ascontiguousarray(sec.offset[keep]), np.ascontiguousarray(sec.x[keep]),
                             np.ascontiguousarray(At[:, cols]), np.ascontiguousarray(Bt[:, cols]), rank[:n_points].copy(),
-                            moment, shear, hi, lo, work)
+                            moment, shear, hi, lo, *observe, work)
     if not finite:
         speeds_kmh = ", ".join(f"{q.speed_kmh:g}" for q in passages)
         raise FloatingPointError(f"the modal section forces of a passage at {speeds_kmh} km/h are not finite")

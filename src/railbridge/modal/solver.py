@@ -184,7 +184,8 @@ def _chunks(n: int, columns: int = 1) -> list[tuple[int, int]]:
 
 
 def integrate_passages(basis: ModalBasis, observation, passages: list[Passage], cutoff_hz: float, *,
-                       velocity: bool = False, filtered: bool = True) -> tuple[list[ModalHistory], float]:
+                       velocity: bool = False, filtered: bool = True,
+                       recursion=None) -> tuple[list[ModalHistory], float]:
     """The histories of ``passages`` observed through ``observation`` (rows over the
     finite-element DOFs the basis' vectors span), and the wall time [s] of the whole call.
 
@@ -197,15 +198,25 @@ def integrate_passages(basis: ModalBasis, observation, passages: list[Passage], 
     neither stored nor observed.  With ``filtered=False`` the acceleration is not low-passed
     (``ModalHistory.acceleration_filtered`` None): for callers that use the raw histories
     only (internal forces), the filter is a third of the call.
+
+    ``recursion(chunk, ht, disp, acc, qdd)``, when given, stands in for
+    :func:`~railbridge.modal._kernels.modal_passages` on each chunk of passages: it fills the
+    observed displacement and acceleration ``disp``, ``acc`` (and, when it has rows, ``qdd``)
+    of ``chunk`` through ``ht`` (n_modes, n_obs) as that kernel does -- a kernel that runs
+    the same recursion for another purpose (the section forces,
+    :func:`railbridge.modal._forces.passage_forces`) and observes its coordinates too, so that
+    the recursion runs once.  Not with ``velocity=True``.
     """
     if not passages:
         return [], 0.0
+    if recursion is not None and velocity:
+        raise ValueError("a recursion given by the caller observes no velocity")
     t0 = time.perf_counter()
     h = basis.observe(observation.idx, observation.weights)  # (n_obs, n_modes)
     out = []
     # the filter takes the outputs, or the modal accelerations when there are fewer (_lanes)
     for a, b in _chunks(len(passages), min(h.shape[0], basis.n_modes)):
-        out.extend(_lanes(basis, h, passages[a:b], cutoff_hz, velocity, filtered))
+        out.extend(_lanes(basis, h, passages[a:b], cutoff_hz, velocity, filtered, recursion))
     return out, time.perf_counter() - t0
 
 
@@ -223,8 +234,9 @@ def _batch_arrays(basis: ModalBasis, passages: list[Passage]):
 
 
 def _lanes(basis: ModalBasis, h: np.ndarray, passages: list[Passage], cutoff_hz: float,
-           velocity: bool = False, filtered: bool = True) -> list[ModalHistory]:
-    """One chunk of :func:`integrate_passages` (``h``: the observation, (n_obs, n_modes))."""
+           velocity: bool = False, filtered: bool = True, recursion=None) -> list[ModalHistory]:
+    """One chunk of :func:`integrate_passages` (``h``: the observation, (n_obs, n_modes);
+    ``recursion``: see there)."""
     from ._kernels import modal_passages, observe_rows
 
     dt = basis.dt
@@ -249,8 +261,11 @@ def _lanes(basis: ModalBasis, h: np.ndarray, passages: list[Passage], cutoff_hz:
     need = max((3 + velocity) * m * n_max + 2 * n_max,
                (n_max + 2 * (spec[2] if filtering else 0)) * len(passages) * (m if modal_filter else n_obs))
     work = _work(need)
-    modal_passages(basis.line_x, basis.element_cubics, basis.coefficients, w2, c2, dt, pos0s, loads, speeds, starts,
-                   lengths, ht, disp, acc, qdd, vel, work)
+    if recursion is not None:
+        recursion(passages, ht, disp, acc, qdd)
+    else:
+        modal_passages(basis.line_x, basis.element_cubics, basis.coefficients, w2, c2, dt, pos0s, loads, speeds,
+                       starts, lengths, ht, disp, acc, qdd, vel, work)
     if not filtered:
         low = [None] * len(passages)
     elif not filtering:  # lowpass() returns such records as they are (or refuses them)

@@ -159,6 +159,9 @@ class ModalSolver(Solver):
         t0 = time.perf_counter()
         if several_trains(p.case):
             hists, forces, torsion = _trains(p, passages)
+        elif p.sections is not None and p.torsion is None and not p.structure.blocks:
+            hists, forces = self.histories_and_forces(p, passages)
+            torsion = [None] * len(passages)
         else:
             hists, _ = integrate_passages(p.setup, p.observation, passages, p.structure.cutoff_hz)
             forces, torsion = self._forces(p, passages)
@@ -271,6 +274,26 @@ class ModalSolver(Solver):
             return _chain_section_forces(p, passages, parts)
         A, B = modal_maps(p.sections.sections, basis.vectors, basis.frequencies, basis.damping_ratios)
         return p.sections.modal_passages(basis, passages, A, B)
+
+    def histories_and_forces(self, p: Prepared, passages) -> tuple[list, list]:
+        """The outputs' histories (:func:`~railbridge.modal.solver.integrate_passages`) and the
+        section forces (:meth:`section_forces`) of modal passages on one deck without
+        torsion, from one modal recursion: the section forces' kernel observes the
+        coordinates it computes for the outputs too (its ``observe``), where two passes ran
+        the same recursion twice -- the same operations on the same coordinates, so the same
+        bits (tests/test_modal_shared.py)."""
+        from ..fe.section_forces import modal_maps
+        from ..modal.solver import integrate_passages
+
+        basis = p.setup
+        A, B = modal_maps(p.sections.sections, basis.vectors, basis.frequencies, basis.damping_ratios)
+        forces: list = []
+
+        def recursion(chunk, ht, disp, acc, qdd):
+            forces.extend(p.sections.modal_passages(basis, chunk, A, B, observe=(ht, disp, acc, qdd)))
+
+        hists, _ = integrate_passages(basis, p.observation, passages, p.structure.cutoff_hz, recursion=recursion)
+        return hists, forces
 
     def lockstep_width(self, prepared: Prepared) -> int:
         from ..integrate import BATCH_WIDTH
