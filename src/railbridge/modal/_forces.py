@@ -193,6 +193,8 @@ def passage_forces(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos
     p, qs, accs, vs, steps, xi, k = _passage_scratch(work, 0, m, n_max, n_max)
     static, k = _carve(work, k, BLOCK, n_cols)
     terms, k = _carve(work, k, BLOCK, n_cols)
+    flat_static = static.reshape(BLOCK * n_cols)
+    flat_terms = terms.reshape(BLOCK * n_cols)
     coefs, k = _carve(work, k, 4, n_cols)
     n_points = points.size
     same_line = sec_line_x is z_line_x
@@ -229,19 +231,26 @@ def passage_forces(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos
             terms[:r1 - r0] = 0.0
             static_rows(z_line_x, z_cubics, dt, pos0, loads, v, z_bounds, z_cursor, r0, r1, steps, coefs, static)
             axle_terms(sec_line_x, dt, pos0, loads, v, s_bounds, s_cursor, r0, r1, ptr, order, sec_off, sec_x, terms)
-            for i in range(r0, r1):
-                row = terms[i - r0]
-                sr = static[i - r0]
-                for c in range(uc):
-                    row[c] = row[c] + sr[c]
-                for n in range(m):
-                    # q'' and q' as observed through the identity: 0.0 + 1 x (-0.0 becomes +0.0)
-                    qa = accs[n, i] + 0.0
-                    qv = vs[n, i] + 0.0
-                    ar = At[n]
-                    br = Bt[n]
+            for j in range((r1 - r0) * n_cols):  # T + S, the block's rows in one loop
+                flat_terms[j] = flat_terms[j] + flat_static[j]
+            # + (A_n q''_n + B_n q'_n), mode by mode over the block's rows (q'' and q' as
+            # observed through the identity: 0.0 + 1 x, -0.0 becomes +0.0): each row's terms
+            # in the same order as row by row, but a row's next term is not waiting on the
+            # store of the previous one (that chain through memory, row by row, was a third
+            # of the kernel's time; measured 9 % less for the whole kernel)
+            for n in range(m):
+                ar = At[n]
+                br = Bt[n]
+                qa_n = accs[n]
+                qv_n = vs[n]
+                for i in range(r0, r1):
+                    qa = qa_n[i] + 0.0
+                    qv = qv_n[i] + 0.0
+                    row = terms[i - r0]
                     for c in range(uc):
                         row[c] += ar[c] * qa + br[c] * qv
+            for i in range(r0, r1):
+                row = terms[i - r0]
                 if i == 0:
                     for c in range(uc):
                         top[c] = row[c]
@@ -324,14 +333,31 @@ def modal_section_forces(basis, passages, sec, A: np.ndarray, B: np.ndarray, n_p
     At, Bt = np.ascontiguousarray(A.T), np.ascontiguousarray(B.T)
     n = sec.n
     keep, rank = _distinct_sections(sec, z_cubics, At, Bt)
-    cols = np.concatenate([keep, n + keep])
     element = sec.element if sec.line_element is None else sec.line_element
     sub_el = element[keep]
     order = np.argsort(sub_el, kind="stable").astype(np.int64)
     ptr = np.searchsorted(sub_el[order], np.arange(sec.line_x.size)).astype(np.int64)
     m, n_max, total = basis.n_modes, int(lengths.max()), int(lengths.sum())
     n_points = int(n_points)
-    n_cols = cols.size
+    # the kernel's columns: the moments of the distinct sections, then their shears, each
+    # half padded to an even count with a section of zeros that no element holds (its
+    # columns stay 0 and are dropped below): a multiple of four columns runs its loops in
+    # SIMD to the end, where the odd remainder ran a scalar loop (measured 3 % of the kernel)
+    nk = keep.size
+    n_pad = nk + nk % 2
+    n_cols = 2 * n_pad
+
+    def columns(a):
+        out = np.zeros(a.shape[:-1] + (n_cols,))
+        out[..., :nk] = a[..., keep]
+        out[..., n_pad:n_pad + nk] = a[..., n + keep]
+        return out
+
+    def sections(a):
+        out = np.zeros(n_pad)
+        out[:nk] = a[keep]
+        return out
+
     moment = np.empty((total, n_points))
     shear = np.empty((total, n_points))
     hi = np.empty((len(passages), n_cols))
@@ -342,13 +368,11 @@ def modal_section_forces(basis, passages, sec, A: np.ndarray, B: np.ndarray, n_p
         observe = (np.empty((m, 0)), np.empty((0, 0)), np.empty((0, 0)), np.empty((0, m)))
     finite = passage_forces(basis.line_x, basis.element_cubics, basis.coefficients, omega * omega,
                             2 * basis.damping_ratios * omega, basis.dt, pos0s, loads, speeds, starts, lengths,
-                            line, np.ascontiguousarray(z_cubics[:, :, cols]),
-                            line if z_line_x is sec.line_x else sec.line_x, ptr, order,
-                            np.ascontiguousarray(sec.offset[keep]), np.ascontiguousarray(sec.x[keep]),
-                            np.ascontiguousarray(At[:, cols]), np.ascontiguousarray(Bt[:, cols]), rank[:n_points].copy(),
+                            line, columns(z_cubics), line if z_line_x is sec.line_x else sec.line_x, ptr, order,
+                            sections(sec.offset), sections(sec.x), columns(At), columns(Bt), rank[:n_points].copy(),
                             moment, shear, hi, lo, *observe, work)
     if not finite:
         speeds_kmh = ", ".join(f"{q.speed_kmh:g}" for q in passages)
         raise FloatingPointError(f"the modal section forces of a passage at {speeds_kmh} km/h are not finite")
-    full = np.concatenate([rank, keep.size + rank])
+    full = np.concatenate([rank, n_pad + rank])
     return moment, shear, hi[:, full], lo[:, full], starts
