@@ -278,3 +278,19 @@ def test_completed_sweep_files(tmp_path, three_speeds):
     assert summary["timing"]["steps"] == sum(r.n_steps for r in res.runs)
     assert leftovers(out) == []
 
+
+
+def test_json_list_text_is_the_encoders_own_text():
+    """``json_list_text`` (a list object from its items' texts, encoded once) gives the bytes
+    ``json_text`` of the whole object gives: floats of every kind, numpy scalars and arrays,
+    nested lists, non-ASCII and quoted names, an empty list and an empty head."""
+    from railbridge.io.results import json_list_text, json_text
+
+    items = [{"speed_kmh": 140.0, "point": 'mid "span" é', "x": np.float64(11.75), "n": np.int64(3),
+              "a": np.array([[0.1, -0.0], [1e300, 5e-324]]), "nan": float("nan"), "inf": -float("inf"),
+              "none": None, "flag": True, "rows": [{"k": 1.0000000000000002}]}, {"speed_kmh": 140.5}]
+    for head in ({"settings_digest": "bb4b706d9e0b56f9"}, {}, {"a": [1, 2], "b": {"c": None}}):
+        for chosen in (items, items[:1], []):
+            want = json_text({**head, "speeds": chosen})
+            assert json_list_text(head, "speeds", [json_text(x) for x in chosen]) == want
+            assert json.loads(want)["speeds"] == json.loads(json_text(chosen))

@@ -32,6 +32,8 @@ __all__ = [
     "write_histories",
     "read_histories",
     "write_json",
+    "json_text",
+    "json_list_text",
     "read_json",
     "write_influence_csv",
     "read_table_csv",
@@ -211,19 +213,32 @@ def read_envelope_csv(path: str | Path) -> Envelope:
         raise _unreadable(path, exc) from None
 
 
+def _json_default(o):
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def json_text(obj: Any, indent: int | None = None) -> str:
+    """``obj`` as the JSON text :func:`write_json` writes (without its final newline)."""
+    return json.dumps(obj, indent=indent, default=_json_default)
+
+
+def json_list_text(head: dict, key: str, item_texts: Sequence[str]) -> str:
+    """``json_text({**head, key: items})`` from the items' own :func:`json_text` (one line,
+    ``indent=None``; the same text: the encoder joins a list's items with ", " and writes
+    ``key: value`` with ": "), so that items already encoded once are not encoded again."""
+    lead = json_text(head)[:-1] + (", " if head else "")
+    return f"{lead}{json.dumps(key)}: [{', '.join(item_texts)}]}}"
+
+
 def write_json(target: str | Path, obj: Any, indent: int | None = 2) -> Path:
     """``obj`` as JSON; ``indent=None``: on one line, for the large machine-read files
     (``speeds.json``, the sweep's batches): Python's compiled encoder then writes it, 20 times
     faster than the indenting one."""
-
-    def default(o):
-        if isinstance(o, np.generic):
-            return o.item()
-        if isinstance(o, np.ndarray):
-            return o.tolist()
-        raise TypeError(f"not JSON serialisable: {type(o).__name__}")
-
-    return write_text_atomic(target, json.dumps(obj, indent=indent, default=default) + "\n")
+    return write_text_atomic(target, json_text(obj, indent) + "\n")
 
 
 def read_json(path: str | Path) -> dict[str, Any]:

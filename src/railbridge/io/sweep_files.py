@@ -49,7 +49,8 @@ from ..solve import PassageMaxima, Prepared, RunResult
 from ..summary import model_summary, point_governing, vehicle_governing
 from .case_digest import settings_digest
 from .results import (
-    write_deck_forces_csv, write_envelope_csv, write_histories, write_influence_csv, write_json, write_text_atomic,
+    json_list_text, json_text, write_deck_forces_csv, write_envelope_csv, write_histories, write_influence_csv, write_json,
+    write_text_atomic,
 )
 from .span_files import span_summary, write_spans_csv
 from .sweep_records import RECORDS_FILE, batch_number, earlier_runs, record_maxima, speed_record, write_batch
@@ -112,6 +113,10 @@ class SweepWriter:
         # speed [km/h] -> its record, and its run: with histories (vehicles summarised, but for
         # a one-speed sweep) while they may be kept, else its maxima (record_maxima)
         self._records: dict[float, dict] = {}
+        # speed [km/h] -> its record's JSON text, encoded once for the runs/ batch and
+        # speeds.json (encoding, float repr mostly, cost 30 ms of the 321-speed modal sweep
+        # each time)
+        self._texts: dict[float, str] = {}
         self._runs: dict[float, RunResult | PassageMaxima] = {}
         self._held: set[float] = set()  # the speeds of _runs with histories
         self._fresh: set[float] = set()  # speeds run in this session
@@ -152,6 +157,7 @@ class SweepWriter:
             found = {v: e for v, e in found.items() if e.full_vehicle_histories}
         for speed, e in found.items():
             self._records[speed] = e.record
+            self._texts.pop(speed, None)
             self._governing.add(e.record["rows"])
             self._hold(speed, e.run if isinstance(e.run, RunResult) else record_maxima(e.record))
             if e.full_vehicle_histories:  # the file itself, with the vehicle histories: set aside as it is
@@ -227,6 +233,7 @@ class SweepWriter:
         record = speed_record(run, self.digest)
         v = float(run.speed_kmh)
         self._records[v] = record
+        self._texts.pop(v, None)
         self._governing.add(record["rows"])
         self._fresh.add(v)
         if isinstance(run, RunResult) and run.vehicles is not None and not self._one_speed:
@@ -252,8 +259,16 @@ class SweepWriter:
         # histories first, records second: a speed counts as finished once its record exists;
         # the histories are those held now (every speed's with "all"; with "governing" those
         # that may govern: a resumed sweep then need not compute them again)
-        write_batch(self.out / "runs", self._batch, self.digest, [self._records[v] for v in speeds], held)
+        write_batch(self.out / "runs", self._batch, self.digest, [self._records[v] for v in speeds], held,
+                    [self._text(v) for v in speeds])
         write_envelope_csv(self.out / "envelope.csv", envelope_of(self.rows))
+
+    def _text(self, v: float) -> str:
+        """The JSON text of speed ``v``'s record (encoded at the first need)."""
+        text = self._texts.get(v)
+        if text is None:
+            text = self._texts[v] = json_text(self._records[v])
+        return text
 
     def histories_wanted(self) -> list[float]:
         """The finished speeds whose histories ``histories.nc`` is to keep but the writer
@@ -319,7 +334,8 @@ class SweepWriter:
         else:
             (self.out / "histories.nc").unlink(missing_ok=True)
         # the records stay: a later sweep with the same settings reuses these speeds
-        write_json(self.out / RECORDS_FILE, {"settings_digest": self.digest, "speeds": records}, indent=None)
+        write_text_atomic(self.out / RECORDS_FILE, json_list_text({"settings_digest": self.digest}, "speeds",
+                                                                 [self._text(v) for v in sorted(self._records)]) + "\n")
         n_steps = sum(r.n_steps for r in runs if r.speed_kmh in self._fresh)
         if started is not None:
             wall_seconds = time.perf_counter() - started

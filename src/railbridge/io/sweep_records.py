@@ -37,7 +37,7 @@ import numpy as np
 from ..interaction.response import KinkEvent, Separation, VehicleSummary
 from ..post.envelopes import run_maxima
 from ..solve import PassageMaxima, RunResult
-from .results import atomic_path, read_histories, read_json, write_json
+from .results import atomic_path, json_list_text, json_text, read_histories, read_json, write_text_atomic
 
 __all__ = ["run_stem", "speed_record", "EarlierRun", "earlier_runs", "RECORDS_FILE", "write_batch", "batch_number",
            "records_in"]
@@ -170,10 +170,12 @@ def batch_number(runs_dir: Path) -> int:
 _ARRAYS = ("displacement", "acceleration", "acceleration_raw")
 
 
-def write_batch(runs_dir: Path, number: int, digest: str, records: list[dict], runs: Sequence[RunResult] = ()) -> None:
+def write_batch(runs_dir: Path, number: int, digest: str, records: list[dict], runs: Sequence[RunResult] = (),
+                texts: Sequence[str] | None = None) -> None:
     """Write ``records`` as ``records-NNNN.json``; before it, ``runs`` (their histories) as
     ``histories-NNNN.npz``: every run's arrays stacked along time, with the row where each
-    starts, so that reading them back gives each run's arrays bit for bit."""
+    starts, so that reading them back gives each run's arrays bit for bit.  ``texts``: the
+    records' :func:`~railbridge.io.results.json_text`, where the caller holds them."""
     runs_dir.mkdir(parents=True, exist_ok=True)
     stem = f"{number:04d}"
     if runs:
@@ -186,7 +188,9 @@ def write_batch(runs_dir: Path, number: int, digest: str, records: list[dict], r
                     t_last_axle_off=np.array([r.t_last_axle_off for r in runs]))
         with atomic_path(runs_dir / f"histories-{stem}.npz") as tmp, open(tmp, "wb") as fh:
             np.savez(fh, **data)
-    write_json(runs_dir / f"records-{stem}.json", {"settings_digest": digest, "records": records}, indent=None)
+    if texts is None:
+        texts = [json_text(r) for r in records]
+    write_text_atomic(runs_dir / f"records-{stem}.json", json_list_text({"settings_digest": digest}, "records", texts) + "\n")
 
 
 def records_in(runs_dir: Path) -> list[tuple[Path, dict]]:
