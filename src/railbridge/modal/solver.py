@@ -33,7 +33,7 @@ if TYPE_CHECKING:
     from ..passage import Passage
 
 __all__ = ["ModalRecursion", "ModalHistory", "ModalMaxima", "integrate_passages", "passage_maxima",
-           "lowpass_compiled"]
+           "maxima_may_apply", "lowpass_compiled"]
 
 
 @dataclass(frozen=True)
@@ -301,6 +301,14 @@ def _filtfilt(spec, x: np.ndarray, starts: np.ndarray, lengths: np.ndarray, out:
         sosfiltfilt_flat(sos, zi, padlen, x, starts, lengths, out, work)
 
 
+def maxima_may_apply(basis: ModalBasis, observation) -> bool:
+    """Whether :func:`passage_maxima` may take the maxima of passages observed through
+    ``observation`` without their histories: only with more outputs than modes (else the
+    histories' path filters the outputs, not the modal accelerations); it may still refuse
+    for the passages' records (see there)."""
+    return observation.idx.shape[0] > basis.n_modes
+
+
 def passage_maxima(basis: ModalBasis, observation, passages: list[Passage], cutoff_hz: float,
                    n_full: int) -> list[ModalMaxima] | None:
     """The maxima of :func:`integrate_passages`' histories (:class:`ModalMaxima`) without
@@ -327,7 +335,7 @@ def passage_maxima(basis: ModalBasis, observation, passages: list[Passage], cuto
         raise ValueError(f"n_full = {n_full} outside 0..{n_obs} outputs")
     spec = _filter(float(cutoff_hz), float(dt))
     lengths = np.array([p.n_steps + 1 for p in passages], dtype=np.int64)
-    if spec is None or int(lengths.min()) <= 3 * (2 * spec[0].shape[0] + 1) or n_obs <= basis.n_modes:
+    if spec is None or int(lengths.min()) <= 3 * (2 * spec[0].shape[0] + 1) or not maxima_may_apply(basis, observation):
         return None
     sos, zi, padlen = spec
     ht = np.ascontiguousarray(h.T)

@@ -108,9 +108,21 @@ def _worker(tasks, writer, lock, siblings: int) -> None:
 _ROOT: dict = {}
 
 
+#: How much lower than the command's the figure processes' scheduling priority is (``nice``):
+#: they draw while the sweep computes, and on two cores the sweep and two drawing processes
+#: shared them evenly -- the sweep stage of the 321-speed modal sweep took 1.3 s with the
+#: figures against 0.5 s without them on a busy machine; yielding, the figures take what the
+#: sweep leaves, and the sweep's results (which the last figures wait for) come first.
+FIGURE_NICENESS = 10
+
+
 def _first_worker(tasks, writer, lock, siblings: int) -> None:
     _ROOT["pid"] = os.getpid()
     _die_with_parent()
+    try:
+        os.nice(FIGURE_NICENESS)  # the siblings, forked from this process, inherit it
+    except (AttributeError, OSError):  # pragma: no cover - no nice() here
+        pass
     _worker(tasks, writer, lock, siblings)
 
 

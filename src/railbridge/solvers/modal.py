@@ -178,14 +178,16 @@ class ModalSolver(Solver):
         kernels' path does not apply (``passage_maxima`` returns None), and for several
         trains (whose maxima are those of the summed histories), through :meth:`run_many`
         as every method."""
-        from ..modal.solver import passage_maxima
+        from ..modal.solver import maxima_may_apply, passage_maxima
         from ..post.envelopes import envelope_row, force_maxima, torsion_maxima
 
         p = prepared
         case = p.case
         n = len(case.outputs) if n_full is None else n_full
         speeds = list(speeds_kmh)
-        if several_trains(case):  # the maxima of the superposed histories (module _trains)
+        # the maxima of the superposed histories (module _trains); and without the kernels'
+        # path, at once (not after building every passage twice: 8 ms of a 321-speed sweep)
+        if several_trains(case) or not maxima_may_apply(p.setup, p.observation):
             return super().maxima(prepared, speeds, n_full)
         passages = make_passages(case, speeds)
         t0 = time.perf_counter()
