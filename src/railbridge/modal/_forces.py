@@ -18,8 +18,11 @@ same arithmetic in the same order -- the results are bit for bit those of that p
 * the static part by :func:`~._kernels.modal_forces` of the influence vectors' cubics;
 * the axles' local terms axle by axle over the steps each spends in an element that holds
   sections (:func:`axle_terms`), the elements found as the modal forces find them;
-* per section force ``(terms + static) + sum_n (A_n q''_n + B_n q'_n)`` in SIMD along the
-  steps, its extremes, and the histories of the output points only.
+* per section force ``(terms + static) + sum_n (A_n q''_n + B_n q'_n)``, a block of steps at
+  a time, mode by mode, in SIMD along the sections, its extremes, and the histories of the
+  output points only;
+* with ``observe`` (:func:`modal_section_forces`) the outputs' histories from the same modal
+  coordinates, so that a run with internal forces recurses its modes once.
 
 No ``fastmath``, for the reason given in :mod:`._kernels`.
 """
