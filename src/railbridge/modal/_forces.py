@@ -18,8 +18,11 @@ same arithmetic in the same order -- the results are bit for bit those of that p
 * the static part by :func:`~._kernels.modal_forces` of the influence vectors' cubics;
 * the axles' local terms axle by axle over the steps each spends in an element that holds
   sections (:func:`axle_terms`), the elements found as the modal forces find them;
-* per section force ``(terms + static) + sum_n (A_n q''_n + B_n q'_n)`` in SIMD along the
-  steps, its extremes, and the histories of the output points only.
+* per section force ``(terms + static) + sum_n (A_n q''_n + B_n q'_n)``, a block of steps at
+  a time, mode by mode, in SIMD along the sections, its extremes, and the histories of the
+  output points only;
+* with ``observe`` (:func:`modal_section_forces`) the outputs' histories from the same modal
+  coordinates, so that a run with internal forces recurses its modes once.
 
 No ``fastmath``, for the reason given in :mod:`._kernels`.
 """
@@ -33,7 +36,7 @@ import numpy as np
 
 from ..fe.shape import hermite
 from ..post.filter_kernels import carve as _carve
-from ._kernels import _first_step_at, _passage_modes, _passage_scratch
+from ._kernels import _first_step_at, _observe, _passage_modes, _passage_scratch
 
 __all__ = ["BLOCK", "element_steps", "axle_terms", "static_rows", "passage_forces", "modal_section_forces"]
 
@@ -157,7 +160,7 @@ def axle_terms(line_x, dt, pos0, loads, v, bounds, cursor, r0, r1, ptr, order, s
 @nb.njit(cache=True, nogil=True)
 def passage_forces(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos0s, loads, speeds, starts, lengths,
                    z_line_x, z_cubics, sec_line_x, ptr, order, sec_off, sec_x, At, Bt, points,
-                   moment_out, shear_out, hi, lo, work):
+                   moment_out, shear_out, hi, lo, ht, disp_out, acc_out, qdd_out, work):
     """Section forces of a batch of modal passages (module docstring).
 
     Passage ``b`` (axles ``pos0s[b]`` [m] at t = 0, ``loads`` [N], speed ``speeds[b]`` [m/s],
@@ -175,8 +178,15 @@ def passage_forces(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos
     2 n_sec)); into rows ``starts[b] + i`` of ``moment_out`` and ``shear_out`` (float64
     (total rows, n_points)) the histories of the sections ``points`` (int64 (n_points,)).
     When ``sec_line_x`` is ``z_line_x`` (a line without zero-length elements) the axles'
-    element steps are found once for both.  ``work``: flat float64 scratch (shorter:
-    allocated here).  Returns False if a response is not finite."""
+    element steps are found once for both.
+
+    When ``disp_out`` has rows, the same recursion also gives what
+    :func:`~._kernels.modal_passages` writes for the observation ``ht`` (n_modes, n_obs)
+    into rows ``starts[b] + i`` of ``disp_out``, ``acc_out`` (float64 (total rows, n_obs))
+    and, when it has rows, ``qdd_out`` (float64 (total rows, n_modes)): the outputs' histories
+    without a second recursion (the same calls on the same coordinates, so the same bits;
+    tests/test_modal_shared.py).  Pass arrays of no rows otherwise.  ``work``: flat float64
+    scratch (shorter: allocated here).  Returns False if a response is not finite."""
     m = omega2.size
     n_cols = At.shape[1]
     uc = np.uintp(n_cols)
@@ -186,6 +196,8 @@ def passage_forces(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos
     p, qs, accs, vs, steps, xi, k = _passage_scratch(work, 0, m, n_max, n_max)
     static, k = _carve(work, k, BLOCK, n_cols)
     terms, k = _carve(work, k, BLOCK, n_cols)
+    flat_static = static.reshape(BLOCK * n_cols)
+    flat_terms = terms.reshape(BLOCK * n_cols)
     coefs, k = _carve(work, k, 4, n_cols)
     n_points = points.size
     same_line = sec_line_x is z_line_x
@@ -203,12 +215,17 @@ def passage_forces(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos
         # a non-finite value, once in the recursion's state, stays there: the last step tells
         for n in range(m):
             finite = finite and np.isfinite(accs[n, n_rows - 1]) and np.isfinite(vs[n, n_rows - 1])
+        a = starts[b]
+        if disp_out.shape[0] > 0:  # the outputs from these coordinates, as modal_passages observes them
+            _observe(qs, accs, ht, a, n_rows, disp_out, acc_out)
+            for i in range(n_rows if qdd_out.shape[0] > 0 else 0):
+                for n in range(m):
+                    qdd_out[a + i, n] = accs[n, i]
         element_steps(z_line_x, dt, pos0, v, n_rows - 1, z_bounds)
         if not same_line:
             element_steps(sec_line_x, dt, pos0, v, n_rows - 1, s_bounds)
         z_cursor[:] = 0
         s_cursor[:] = 0
-        a = starts[b]
         top = hi[b]
         bottom = lo[b]
         for r0 in range(0, n_rows, BLOCK):
@@ -217,30 +234,39 @@ def passage_forces(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos
             terms[:r1 - r0] = 0.0
             static_rows(z_line_x, z_cubics, dt, pos0, loads, v, z_bounds, z_cursor, r0, r1, steps, coefs, static)
             axle_terms(sec_line_x, dt, pos0, loads, v, s_bounds, s_cursor, r0, r1, ptr, order, sec_off, sec_x, terms)
-            for i in range(r0, r1):
-                row = terms[i - r0]
-                sr = static[i - r0]
-                for c in range(uc):
-                    row[c] = row[c] + sr[c]
-                for n in range(m):
-                    # q'' and q' as observed through the identity: 0.0 + 1 x (-0.0 becomes +0.0)
-                    qa = accs[n, i] + 0.0
-                    qv = vs[n, i] + 0.0
-                    ar = At[n]
-                    br = Bt[n]
+            for j in range((r1 - r0) * n_cols):  # T + S, the block's rows in one loop
+                flat_terms[j] = flat_terms[j] + flat_static[j]
+            # + (A_n q''_n + B_n q'_n), mode by mode over the block's rows (q'' and q' as
+            # observed through the identity: 0.0 + 1 x, -0.0 becomes +0.0): each row's terms
+            # in the same order as row by row, but a row's next term is not waiting on the
+            # store of the previous one (that chain through memory, row by row, was a third
+            # of the kernel's time; measured 9 % less for the whole kernel)
+            for n in range(m):
+                ar = At[n]
+                br = Bt[n]
+                qa_n = accs[n]
+                qv_n = vs[n]
+                for i in range(r0, r1):
+                    qa = qa_n[i] + 0.0
+                    qv = qv_n[i] + 0.0
+                    row = terms[i - r0]
                     for c in range(uc):
                         row[c] += ar[c] * qa + br[c] * qv
+            for i in range(r0, r1):
+                row = terms[i - r0]
                 if i == 0:
                     for c in range(uc):
                         top[c] = row[c]
                         bottom[c] = row[c]
                 else:  # column_extremes' scan, column by column: the first of equal values stays
+                    # (as selects, not branches: stored unconditionally, the loop runs in SIMD --
+                    # measured half the time of the branches' form -- with the same result)
                     for c in range(uc):
                         x = row[c]
-                        if x > top[c]:
-                            top[c] = x
-                        if x < bottom[c]:
-                            bottom[c] = x
+                        t = top[c]
+                        u = bottom[c]
+                        top[c] = x if x > t else t
+                        bottom[c] = x if x < u else u
                 for j in range(n_points):
                     c = points[j]
                     moment_out[a + i, j] = row[c]
@@ -283,7 +309,7 @@ def _distinct_sections(sec, z_cubics, At, Bt) -> tuple[np.ndarray, np.ndarray]:
     return np.array(keep, dtype=np.int64), rank
 
 
-def modal_section_forces(basis, passages, sec, A: np.ndarray, B: np.ndarray, n_points: int):
+def modal_section_forces(basis, passages, sec, A: np.ndarray, B: np.ndarray, n_points: int, observe=None):
     """The section forces of modal ``passages`` (:func:`passage_forces`): ``(moment, shear,
     hi, lo, starts)`` -- the histories of the first ``n_points`` sections, all passages' rows
     in one block (passage b's from row ``starts[b]``, ``n_steps + 1`` rows), and per passage
@@ -292,8 +318,10 @@ def modal_section_forces(basis, passages, sec, A: np.ndarray, B: np.ndarray, n_p
     ``basis``: the :class:`~railbridge.modal.basis.ModalBasis`; ``sec``: the
     :class:`~railbridge.fe.section_forces.DeckSections`; ``A``, ``B``: their
     :func:`~railbridge.fe.section_forces.modal_maps`.  The passages share their axle loads
-    and move forward at constant speed.  Raises FloatingPointError for a response that is
-    not finite."""
+    and move forward at constant speed.  ``observe``: ``(ht, disp, acc, qdd)`` to be filled,
+    from the same recursion, as :func:`~._kernels.modal_passages` fills them (the outputs'
+    histories of the same passages, rows from the same ``starts``; :func:`passage_forces`),
+    or None.  Raises FloatingPointError for a response that is not finite."""
     from ..fe.shape import compact_line
 
     lengths = np.array([q.n_steps + 1 for q in passages], dtype=np.int64)
@@ -308,29 +336,46 @@ def modal_section_forces(basis, passages, sec, A: np.ndarray, B: np.ndarray, n_p
     At, Bt = np.ascontiguousarray(A.T), np.ascontiguousarray(B.T)
     n = sec.n
     keep, rank = _distinct_sections(sec, z_cubics, At, Bt)
-    cols = np.concatenate([keep, n + keep])
     element = sec.element if sec.line_element is None else sec.line_element
     sub_el = element[keep]
     order = np.argsort(sub_el, kind="stable").astype(np.int64)
     ptr = np.searchsorted(sub_el[order], np.arange(sec.line_x.size)).astype(np.int64)
     m, n_max, total = basis.n_modes, int(lengths.max()), int(lengths.sum())
     n_points = int(n_points)
-    n_cols = cols.size
+    # the kernel's columns: the moments of the distinct sections, then their shears, each
+    # half padded to an even count with a section of zeros that no element holds (its
+    # columns stay 0 and are dropped below): a multiple of four columns runs its loops in
+    # SIMD to the end, where the odd remainder ran a scalar loop (measured 3 % of the kernel)
+    nk = keep.size
+    n_pad = nk + nk % 2
+    n_cols = 2 * n_pad
+
+    def columns(a):
+        out = np.zeros(a.shape[:-1] + (n_cols,))
+        out[..., :nk] = a[..., keep]
+        out[..., n_pad:n_pad + nk] = a[..., n + keep]
+        return out
+
+    def sections(a):
+        out = np.zeros(n_pad)
+        out[:nk] = a[keep]
+        return out
+
     moment = np.empty((total, n_points))
     shear = np.empty((total, n_points))
     hi = np.empty((len(passages), n_cols))
     lo = np.empty((len(passages), n_cols))
     work = _work(4 * m * n_max + 2 * n_max + (2 * BLOCK + 4) * n_cols)
     line = np.ascontiguousarray(z_line_x)
+    if observe is None:
+        observe = (np.empty((m, 0)), np.empty((0, 0)), np.empty((0, 0)), np.empty((0, m)))
     finite = passage_forces(basis.line_x, basis.element_cubics, basis.coefficients, omega * omega,
                             2 * basis.damping_ratios * omega, basis.dt, pos0s, loads, speeds, starts, lengths,
-                            line, np.ascontiguousarray(z_cubics[:, :, cols]),
-                            line if z_line_x is sec.line_x else sec.line_x, ptr, order,
-                            np.ascontiguousarray(sec.offset[keep]), np.ascontiguousarray(sec.x[keep]),
-                            np.ascontiguousarray(At[:, cols]), np.ascontiguousarray(Bt[:, cols]), rank[:n_points].copy(),
-                            moment, shear, hi, lo, work)
+                            line, columns(z_cubics), line if z_line_x is sec.line_x else sec.line_x, ptr, order,
+                            sections(sec.offset), sections(sec.x), columns(At), columns(Bt), rank[:n_points].copy(),
+                            moment, shear, hi, lo, *observe, work)
     if not finite:
         speeds_kmh = ", ".join(f"{q.speed_kmh:g}" for q in passages)
         raise FloatingPointError(f"the modal section forces of a passage at {speeds_kmh} km/h are not finite")
-    full = np.concatenate([rank, keep.size + rank])
+    full = np.concatenate([rank, n_pad + rank])
     return moment, shear, hi[:, full], lo[:, full], starts

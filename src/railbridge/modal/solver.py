@@ -33,7 +33,7 @@ if TYPE_CHECKING:
     from ..passage import Passage
 
 __all__ = ["ModalRecursion", "ModalHistory", "ModalMaxima", "integrate_passages", "passage_maxima",
-           "lowpass_compiled"]
+           "maxima_may_apply", "lowpass_compiled"]
 
 
 @dataclass(frozen=True)
@@ -184,7 +184,8 @@ def _chunks(n: int, columns: int = 1) -> list[tuple[int, int]]:
 
 
 def integrate_passages(basis: ModalBasis, observation, passages: list[Passage], cutoff_hz: float, *,
-                       velocity: bool = False, filtered: bool = True) -> tuple[list[ModalHistory], float]:
+                       velocity: bool = False, filtered: bool = True,
+                       recursion=None) -> tuple[list[ModalHistory], float]:
     """The histories of ``passages`` observed through ``observation`` (rows over the
     finite-element DOFs the basis' vectors span), and the wall time [s] of the whole call.
 
@@ -197,15 +198,25 @@ def integrate_passages(basis: ModalBasis, observation, passages: list[Passage], 
     neither stored nor observed.  With ``filtered=False`` the acceleration is not low-passed
     (``ModalHistory.acceleration_filtered`` None): for callers that use the raw histories
     only (internal forces), the filter is a third of the call.
+
+    ``recursion(chunk, ht, disp, acc, qdd)``, when given, stands in for
+    :func:`~railbridge.modal._kernels.modal_passages` on each chunk of passages: it fills the
+    observed displacement and acceleration ``disp``, ``acc`` (and, when it has rows, ``qdd``)
+    of ``chunk`` through ``ht`` (n_modes, n_obs) as that kernel does -- a kernel that runs
+    the same recursion for another purpose (the section forces,
+    :func:`railbridge.modal._forces.passage_forces`) and observes its coordinates too, so that
+    the recursion runs once.  Not with ``velocity=True``.
     """
     if not passages:
         return [], 0.0
+    if recursion is not None and velocity:
+        raise ValueError("a recursion given by the caller observes no velocity")
     t0 = time.perf_counter()
     h = basis.observe(observation.idx, observation.weights)  # (n_obs, n_modes)
     out = []
     # the filter takes the outputs, or the modal accelerations when there are fewer (_lanes)
     for a, b in _chunks(len(passages), min(h.shape[0], basis.n_modes)):
-        out.extend(_lanes(basis, h, passages[a:b], cutoff_hz, velocity, filtered))
+        out.extend(_lanes(basis, h, passages[a:b], cutoff_hz, velocity, filtered, recursion))
     return out, time.perf_counter() - t0
 
 
@@ -223,8 +234,9 @@ def _batch_arrays(basis: ModalBasis, passages: list[Passage]):
 
 
 def _lanes(basis: ModalBasis, h: np.ndarray, passages: list[Passage], cutoff_hz: float,
-           velocity: bool = False, filtered: bool = True) -> list[ModalHistory]:
-    """One chunk of :func:`integrate_passages` (``h``: the observation, (n_obs, n_modes))."""
+           velocity: bool = False, filtered: bool = True, recursion=None) -> list[ModalHistory]:
+    """One chunk of :func:`integrate_passages` (``h``: the observation, (n_obs, n_modes);
+    ``recursion``: see there)."""
     from ._kernels import modal_passages, observe_rows
 
     dt = basis.dt
@@ -249,8 +261,11 @@ def _lanes(basis: ModalBasis, h: np.ndarray, passages: list[Passage], cutoff_hz:
     need = max((3 + velocity) * m * n_max + 2 * n_max,
                (n_max + 2 * (spec[2] if filtering else 0)) * len(passages) * (m if modal_filter else n_obs))
     work = _work(need)
-    modal_passages(basis.line_x, basis.element_cubics, basis.coefficients, w2, c2, dt, pos0s, loads, speeds, starts,
-                   lengths, ht, disp, acc, qdd, vel, work)
+    if recursion is not None:
+        recursion(passages, ht, disp, acc, qdd)
+    else:
+        modal_passages(basis.line_x, basis.element_cubics, basis.coefficients, w2, c2, dt, pos0s, loads, speeds,
+                       starts, lengths, ht, disp, acc, qdd, vel, work)
     if not filtered:
         low = [None] * len(passages)
     elif not filtering:  # lowpass() returns such records as they are (or refuses them)
@@ -286,6 +301,14 @@ def _filtfilt(spec, x: np.ndarray, starts: np.ndarray, lengths: np.ndarray, out:
         sosfiltfilt_flat(sos, zi, padlen, x, starts, lengths, out, work)
 
 
+def maxima_may_apply(basis: ModalBasis, observation) -> bool:
+    """Whether :func:`passage_maxima` may take the maxima of passages observed through
+    ``observation`` without their histories: only with more outputs than modes (else the
+    histories' path filters the outputs, not the modal accelerations); it may still refuse
+    for the passages' records (see there)."""
+    return observation.idx.shape[0] > basis.n_modes
+
+
 def passage_maxima(basis: ModalBasis, observation, passages: list[Passage], cutoff_hz: float,
                    n_full: int) -> list[ModalMaxima] | None:
     """The maxima of :func:`integrate_passages`' histories (:class:`ModalMaxima`) without
@@ -312,7 +335,7 @@ def passage_maxima(basis: ModalBasis, observation, passages: list[Passage], cuto
         raise ValueError(f"n_full = {n_full} outside 0..{n_obs} outputs")
     spec = _filter(float(cutoff_hz), float(dt))
     lengths = np.array([p.n_steps + 1 for p in passages], dtype=np.int64)
-    if spec is None or int(lengths.min()) <= 3 * (2 * spec[0].shape[0] + 1) or n_obs <= basis.n_modes:
+    if spec is None or int(lengths.min()) <= 3 * (2 * spec[0].shape[0] + 1) or not maxima_may_apply(basis, observation):
         return None
     sos, zi, padlen = spec
     ht = np.ascontiguousarray(h.T)

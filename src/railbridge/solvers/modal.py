@@ -164,6 +164,9 @@ class ModalSolver(Solver):
         t0 = time.perf_counter()
         if several_trains(p.case):
             hists, forces, torsion = _trains(p, passages)
+        elif p.sections is not None and p.torsion is None and not p.structure.blocks:
+            hists, forces = self.histories_and_forces(p, passages)
+            torsion = [None] * len(passages)
         else:
             hists, _ = integrate_passages(p.setup, p.observation, passages, p.structure.cutoff_hz)
             forces, torsion = self._forces(p, passages)
@@ -180,14 +183,16 @@ class ModalSolver(Solver):
         kernels' path does not apply (``passage_maxima`` returns None), and for several
         trains (whose maxima are those of the summed histories), through :meth:`run_many`
         as every method."""
-        from ..modal.solver import passage_maxima
+        from ..modal.solver import maxima_may_apply, passage_maxima
         from ..post.envelopes import envelope_row, force_maxima, torsion_maxima
 
         p = prepared
         case = p.case
         n = len(case.outputs) if n_full is None else n_full
         speeds = list(speeds_kmh)
-        if several_trains(case):  # the maxima of the superposed histories (module _trains)
+        # the maxima of the superposed histories (module _trains); and without the kernels'
+        # path, at once (not after building every passage twice: 8 ms of a 321-speed sweep)
+        if several_trains(case) or not maxima_may_apply(p.setup, p.observation):
             return super().maxima(prepared, speeds, n_full)
         passages = make_passages(case, speeds)
         t0 = time.perf_counter()
@@ -276,6 +281,26 @@ class ModalSolver(Solver):
             return _chain_section_forces(p, passages, parts)
         A, B = modal_maps(p.sections.sections, basis.vectors, basis.frequencies, basis.damping_ratios)
         return p.sections.modal_passages(basis, passages, A, B)
+
+    def histories_and_forces(self, p: Prepared, passages) -> tuple[list, list]:
+        """The outputs' histories (:func:`~railbridge.modal.solver.integrate_passages`) and the
+        section forces (:meth:`section_forces`) of modal passages on one deck without
+        torsion, from one modal recursion: the section forces' kernel observes the
+        coordinates it computes for the outputs too (its ``observe``), where two passes ran
+        the same recursion twice -- the same operations on the same coordinates, so the same
+        bits (tests/test_modal_shared.py)."""
+        from ..fe.section_forces import modal_maps
+        from ..modal.solver import integrate_passages
+
+        basis = p.setup
+        A, B = modal_maps(p.sections.sections, basis.vectors, basis.frequencies, basis.damping_ratios)
+        forces: list = []
+
+        def recursion(chunk, ht, disp, acc, qdd):
+            forces.extend(p.sections.modal_passages(basis, chunk, A, B, observe=(ht, disp, acc, qdd)))
+
+        hists, _ = integrate_passages(basis, p.observation, passages, p.structure.cutoff_hz, recursion=recursion)
+        return hists, forces
 
     def lockstep_width(self, prepared: Prepared) -> int:
         from ..integrate import BATCH_WIDTH
