@@ -25,31 +25,127 @@ __all__ = ["passage_maxima", "BOUND_SLACK"]
 BOUND_SLACK = 1.0 + 1e-10
 
 
+#: Rows of the work array observed together (:func:`_observe_block`): a block of a passage's
+#: modes, gathered contiguous, makes each output's sums SIMD over the rows; 64 rows of the
+#: widest batch (12 passages x 14 modes) stay in the level-1 cache from the filter's pass.
+BLOCK = 64
+
+
+@nb.njit(cache=True, nogil=True)
+def _columns(ht, n_full):
+    """The first ``n_full`` columns of ``ht`` (n_modes, n_obs) as rows (n_full, n_modes)."""
+    m = ht.shape[0]
+    h = np.empty((n_full, m))
+    for o in range(n_full):
+        for n in range(m):
+            h[o, n] = ht[n, o]
+    return h
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _gather(x, r0, cnt, c0, m, buf):
+    """``buf[n, r] = x[r0 + r, c0 + n]`` for r < ``cnt``, n < ``m``: a block of one passage's
+    modes with the rows contiguous."""
+    for r in range(cnt):
+        xr = x[r0 + r]
+        for n in range(m):
+            buf[n, r] = xr[c0 + n]
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _sums(buf, a, h, cnt, y):
+    """``y[r] = sum_n h[n] buf[n, a + r]`` for r < ``cnt``, summed in mode order from 0.0 (the
+    order of :func:`observe_rows`), SIMD over r (unsigned indices, see
+    :func:`railbridge.modal._kernels.modal_forces`)."""
+    uc = np.uintp(cnt)
+    ua = np.uintp(a)
+    for r in range(uc):
+        y[r] = 0.0
+    for n in range(h.size):
+        hn = h[n]
+        bn = buf[n]
+        for r in range(uc):
+            y[r] += hn * bn[ua + r]
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _abs_sums(buf, h, cnt, y):
+    """``y[r] = sum_n h[n] |buf[n, r]|`` (the bound of :func:`_backward_peaks`), as
+    :func:`_sums`."""
+    uc = np.uintp(cnt)
+    for r in range(uc):
+        y[r] = 0.0
+    for n in range(h.size):
+        hn = h[n]
+        bn = buf[n]
+        for r in range(uc):
+            y[r] += hn * abs(bn[r])
+
+
+@nb.njit(cache=True, nogil=True)
+def _grid_block(x, padlen, j0, cnt, c0, m, ht, n_full, hmax, y, top):
+    """The deck grid's outputs at rows j0 .. j0 + cnt - 1 of one passage (modes in columns
+    ``c0`` ..) into ``top`` (value, output, step): the largest |y_o|, then the smallest o,
+    then the smallest step, as the exhaustive search over every o and step would choose.
+    A row whose bound sum_n ``hmax[n]`` |x_n| (with :data:`BOUND_SLACK`) stays below the
+    best so far cannot hold it nor a tie and is skipped."""
+    n_obs = ht.shape[1]
+    for r in range(cnt):
+        xr = x[padlen + j0 + r]
+        bound = 0.0
+        for n in range(m):
+            bound += hmax[n] * abs(xr[c0 + n])
+        if bound * BOUND_SLACK < top[0]:
+            continue
+        j = j0 + r
+        for o in range(n_full, n_obs):
+            y[o] = 0.0
+        for n in range(m):
+            xv = xr[c0 + n]
+            for o in range(n_full, n_obs):
+                y[o] += ht[n, o] * xv
+        for o in range(n_full, n_obs):
+            v = abs(y[o])
+            if v > top[0] or (v == top[0] and (o < top[1] or (o == top[1] and j < top[2]))):
+                top[0] = v
+                top[1] = o
+                top[2] = j
+
+
 @nb.njit(cache=True, nogil=True)
 def _backward_peaks(sos, zi, x, ext_len, padlen, n_rows, m, ht, n_full, hmax, best, idx, top):
     """:func:`_sosfilt_lanes_backward` (names without a module: :mod:`._kernels`) of the work
     array ``x`` (rows, B m: passage b's modes in columns b m .. b m + m - 1, odd-extended,
-    forward-filtered), each finished row observed at once (the sums of :func:`observe_rows`,
+    forward-filtered), in place, and the filtered outputs (the sums of :func:`observe_rows`,
     y_o = sum_n ht[n, o] x_n) for the samples i < ``n_rows[b]`` of each passage b:
 
-    * outputs o < ``n_full``: ``best[b, o]`` = max_i |y_o(t_i)| and ``idx[b, o]`` its first i;
+    * outputs o < ``n_full``: ``best[b, o]`` = max_i |y_o(t_i)| and ``idx[b, o]`` its first i,
+      observed a block of :data:`BLOCK` rows at a time as soon as the pass has filtered it
+      (the rows are still in cache);
     * the others (the deck grid) together: ``top[b]`` = (max over them and i of |y_o(t_i)|,
       the first such o, the first i of that o), as ``max`` over the outputs' ``argmax``
-      rows would choose.  A step is skipped when the bound sum_n ``hmax[n]`` |x_n| >= |y_o|
-      (``hmax``: max over those o of |ht[n, o]|), with :data:`BOUND_SLACK`, stays below the
-      best so far: it cannot hold the maximum nor a tie, so the result is exact, and the
-      grid costs n_modes operations at most steps instead of n_modes x n_grid.
-
-    The rows run backward in time, so of equal values the later-visited (earlier) step wins."""
+      rows would choose.  The bound sum_n ``hmax[n]`` |x_n| >= |y_o| (``hmax``: max over
+      those o of |ht[n, o]|) is summed per row with the block's other sums and its largest
+      value kept per block; after the pass the blocks are visited by decreasing bound and
+      only those whose bound (with :data:`BOUND_SLACK`) reaches the best so far are
+      evaluated (:func:`_grid_block`): a skipped row cannot hold the maximum nor a tie, so
+      the result is exact, and the grid costs n_modes x n_grid operations at a few blocks
+      instead of at every step the bound of a single pass let through.
+    """
     ns = sos.shape[0]
     rows, cols = x.shape
     nb_ = n_rows.size
     n_obs = ht.shape[1]
+    grid = n_full < n_obs
     uc = np.uintp(cols)
     z0 = np.zeros((ns, cols))
     z1 = np.zeros((ns, cols))
     xc = np.empty(cols)
-    y = np.empty(n_obs)
+    buf = np.empty((m, BLOCK))
+    y = np.empty(max(BLOCK, n_obs))
+    hfull = _columns(ht, n_full)
+    n_blocks = (n_rows.max() + BLOCK - 1) // BLOCK
+    bmax = np.full((nb_, n_blocks), -1.0)  # per passage and block: the largest row bound
     for b in range(nb_):
         for o in range(n_obs):
             best[b, o] = -1.0
@@ -63,40 +159,43 @@ def _backward_peaks(sos, zi, x, ext_len, padlen, n_rows, m, ht, n_full, hmax, be
         xr = x[i]
         k = _start_backward(zi, ext_len, order, k, i, xr, z0, z1)
         _sections_row(sos, z0, z1, xr, xc, uc)
-        j = i - padlen
-        if j < 0:
+        j0 = i - padlen
+        if j0 < 0 or j0 % BLOCK != 0:
             continue
+        # rows j0 .. j0 + BLOCK - 1 are filtered: observe them, each passage's rows from the
+        # last down (the pass's order, so of equal values the earlier step wins)
+        kb = j0 // BLOCK
         for b in range(nb_):
-            if j >= n_rows[b]:
+            cnt = min(BLOCK, n_rows[b] - j0)
+            if cnt <= 0:
                 continue
             c0 = b * m
+            _gather(x, i, cnt, c0, m, buf)
             for o in range(n_full):
-                yo = 0.0
-                for n in range(m):
-                    yo += ht[n, o] * xr[c0 + n]
-                v = abs(yo)
-                if v >= best[b, o]:
-                    best[b, o] = v
-                    idx[b, o] = j
-            if n_full == n_obs:
-                continue
-            bound = 0.0
-            for n in range(m):
-                bound += hmax[n] * abs(xr[c0 + n])
-            if bound * BOUND_SLACK < top[b, 0]:
-                continue
-            for o in range(n_full, n_obs):
-                y[o] = 0.0
-            for n in range(m):
-                xv = xr[c0 + n]
-                for o in range(n_full, n_obs):
-                    y[o] += ht[n, o] * xv
-            for o in range(n_full, n_obs):
-                v = abs(y[o])
-                if v > top[b, 0] or (v == top[b, 0] and o <= top[b, 1]):
-                    top[b, 0] = v
-                    top[b, 1] = o
-                    top[b, 2] = j
+                _sums(buf, 0, hfull[o], cnt, y)
+                bo = best[b, o]
+                ko = idx[b, o]
+                for r in range(cnt - 1, -1, -1):
+                    v = abs(y[r])
+                    if v >= bo:
+                        bo = v
+                        ko = j0 + r
+                best[b, o] = bo
+                idx[b, o] = ko
+            if grid:
+                _abs_sums(buf, hmax, cnt, y)
+                bm = -1.0
+                for r in range(cnt):
+                    bm = max(bm, y[r])
+                bmax[b, kb] = bm
+    if grid:
+        for b in range(nb_):
+            c0 = b * m
+            for kb in np.argsort(-bmax[b]):
+                if bmax[b, kb] * BOUND_SLACK < top[b, 0]:
+                    break
+                j0 = kb * BLOCK
+                _grid_block(x, padlen, j0, min(BLOCK, n_rows[b] - j0), c0, m, ht, n_full, hmax, y, top[b])
 
 
 @nb.njit(cache=True, nogil=True)
@@ -142,6 +241,9 @@ def passage_maxima(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos
             if i >= ext_len[j]:
                 ext[i, j] = 0.0
     finite = True
+    hfull = _columns(ht, n_full)
+    yd = np.empty(BLOCK)
+    ya = np.empty(BLOCK)
     for b in range(nb_):
         n_rows = lengths[b]
         _passage_modes(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos0s[b], loads, speeds[b], n_rows,
@@ -154,17 +256,16 @@ def passage_maxima(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos
             bd = -1.0
             kd = 0
             br = -1.0
-            for i in range(n_rows):
-                u = 0.0
-                ar = 0.0
-                for n in range(m):
-                    u += ht[n, o] * qs[n, i]
-                    ar += ht[n, o] * accs[n, i]
-                u = abs(u)
-                if u > bd:
-                    bd = u
-                    kd = i
-                br = max(br, abs(ar))
+            for i0 in range(0, n_rows, BLOCK):
+                cnt = min(BLOCK, n_rows - i0)
+                _sums(qs, i0, hfull[o], cnt, yd)
+                _sums(accs, i0, hfull[o], cnt, ya)
+                for r in range(cnt):
+                    u = abs(yd[r])
+                    if u > bd:
+                        bd = u
+                        kd = i0 + r
+                    br = max(br, abs(ya[r]))
             peaks[b, o, 0] = bd
             peaks[b, o, 2] = br
             at[b, o, 0] = kd
