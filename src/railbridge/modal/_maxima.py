@@ -32,14 +32,29 @@ BLOCK = 64
 
 
 @nb.njit(cache=True, nogil=True)
-def _columns(ht, n_full):
-    """The first ``n_full`` columns of ``ht`` (n_modes, n_obs) as rows (n_full, n_modes)."""
+def _columns(ht, a, b):
+    """Columns ``a`` .. ``b - 1`` of ``ht`` (n_modes, n_obs) as rows (b - a, n_modes),
+    contiguous over the modes."""
     m = ht.shape[0]
-    h = np.empty((n_full, m))
-    for o in range(n_full):
+    h = np.empty((b - a, m))
+    for o in range(a, b):
         for n in range(m):
-            h[o, n] = ht[n, o]
+            h[o - a, n] = ht[n, o]
     return h
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _reaches(y, cnt, t, ties):
+    """Whether some |y[r]|, r < ``cnt``, exceeds ``t`` (or equals it when ``ties``): a test
+    without branches, SIMD, that spares the scans in order where nothing changes."""
+    hit = False
+    if ties:
+        for r in range(cnt):
+            hit |= abs(y[r]) >= t
+    else:
+        for r in range(cnt):
+            hit |= abs(y[r]) > t
+    return hit
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
@@ -83,29 +98,35 @@ def _abs_sums(buf, h, cnt, y):
 
 
 @nb.njit(cache=True, nogil=True)
-def _grid_block(x, padlen, j0, cnt, c0, m, ht, n_full, hmax, y, top):
-    """The deck grid's outputs at rows j0 .. j0 + cnt - 1 of one passage (modes in columns
-    ``c0`` ..) into ``top`` (value, output, step): the largest |y_o|, then the smallest o,
-    then the smallest step, as the exhaustive search over every o and step would choose.
+def _grid_block(x, i0, j0, cnt, c0, hmax, hgrid, n_full, buf, sel, y, top):
+    """The deck grid's outputs (``hgrid``: their columns of ht as rows) at the rows ``i0`` ..
+    ``i0 + cnt - 1`` of ``x`` (the steps j0 ..) of one passage (modes in columns ``c0`` ..)
+    into ``top`` (value, output, step): the largest |y_o|, then the smallest o, then the
+    smallest step, as the exhaustive search over every o and step would choose.
+
     A row whose bound sum_n ``hmax[n]`` |x_n| (with :data:`BOUND_SLACK`) stays below the
-    best so far cannot hold it nor a tie and is skipped."""
-    n_obs = ht.shape[1]
+    best so far cannot hold it nor a tie and is left out; the others are gathered (``buf``,
+    ``sel`` their steps) and each output summed over them at once (:func:`_sums`), its
+    values scanned only where one reaches the best."""
+    m = hmax.size
+    _gather(x, i0, cnt, c0, m, buf)
+    _abs_sums(buf, hmax, cnt, y)
+    t = top[0]
+    k = 0
     for r in range(cnt):
-        xr = x[padlen + j0 + r]
-        bound = 0.0
-        for n in range(m):
-            bound += hmax[n] * abs(xr[c0 + n])
-        if bound * BOUND_SLACK < top[0]:
+        if y[r] * BOUND_SLACK >= t:
+            for n in range(m):
+                buf[n, k] = buf[n, r]
+            sel[k] = j0 + r
+            k += 1
+    for g in range(hgrid.shape[0]):
+        o = n_full + g
+        _sums(buf, 0, hgrid[g], k, y)
+        if not _reaches(y, k, top[0], True):
             continue
-        j = j0 + r
-        for o in range(n_full, n_obs):
-            y[o] = 0.0
-        for n in range(m):
-            xv = xr[c0 + n]
-            for o in range(n_full, n_obs):
-                y[o] += ht[n, o] * xv
-        for o in range(n_full, n_obs):
-            v = abs(y[o])
+        for r in range(k):
+            v = abs(y[r])
+            j = sel[r]
             if v > top[0] or (v == top[0] and (o < top[1] or (o == top[1] and j < top[2]))):
                 top[0] = v
                 top[1] = o
@@ -143,7 +164,9 @@ def _backward_peaks(sos, zi, x, ext_len, padlen, n_rows, m, ht, n_full, hmax, be
     xc = np.empty(cols)
     buf = np.empty((m, BLOCK))
     y = np.empty(max(BLOCK, n_obs))
-    hfull = _columns(ht, n_full)
+    hfull = _columns(ht, 0, n_full)
+    hgrid = _columns(ht, n_full, n_obs)
+    sel = np.empty(BLOCK, dtype=np.int64)
     n_blocks = (n_rows.max() + BLOCK - 1) // BLOCK
     bmax = np.full((nb_, n_blocks), -1.0)  # per passage and block: the largest row bound
     for b in range(nb_):
@@ -174,6 +197,8 @@ def _backward_peaks(sos, zi, x, ext_len, padlen, n_rows, m, ht, n_full, hmax, be
             for o in range(n_full):
                 _sums(buf, 0, hfull[o], cnt, y)
                 bo = best[b, o]
+                if not _reaches(y, cnt, bo, True):
+                    continue
                 ko = idx[b, o]
                 for r in range(cnt - 1, -1, -1):
                     v = abs(y[r])
@@ -195,7 +220,8 @@ def _backward_peaks(sos, zi, x, ext_len, padlen, n_rows, m, ht, n_full, hmax, be
                 if bmax[b, kb] * BOUND_SLACK < top[b, 0]:
                     break
                 j0 = kb * BLOCK
-                _grid_block(x, padlen, j0, min(BLOCK, n_rows[b] - j0), c0, m, ht, n_full, hmax, y, top[b])
+                _grid_block(x, padlen + j0, j0, min(BLOCK, n_rows[b] - j0), c0, hmax, hgrid, n_full, buf, sel, y,
+                            top[b])
 
 
 @nb.njit(cache=True, nogil=True)
@@ -241,7 +267,7 @@ def passage_maxima(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos
             if i >= ext_len[j]:
                 ext[i, j] = 0.0
     finite = True
-    hfull = _columns(ht, n_full)
+    hfull = _columns(ht, 0, n_full)
     yd = np.empty(BLOCK)
     ya = np.empty(BLOCK)
     for b in range(nb_):
@@ -260,12 +286,16 @@ def passage_maxima(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos
                 cnt = min(BLOCK, n_rows - i0)
                 _sums(qs, i0, hfull[o], cnt, yd)
                 _sums(accs, i0, hfull[o], cnt, ya)
-                for r in range(cnt):
-                    u = abs(yd[r])
-                    if u > bd:
-                        bd = u
-                        kd = i0 + r
-                    br = max(br, abs(ya[r]))
+                # the scans, in order, only where a value beats the best so far
+                if _reaches(yd, cnt, bd, False):
+                    for r in range(cnt):
+                        u = abs(yd[r])
+                        if u > bd:
+                            bd = u
+                            kd = i0 + r
+                if _reaches(ya, cnt, br, False):
+                    for r in range(cnt):
+                        br = max(br, abs(ya[r]))
             peaks[b, o, 0] = bd
             peaks[b, o, 2] = br
             at[b, o, 0] = kd
