@@ -168,100 +168,6 @@ def _recursion(a, b, c, d, e, f, g, h, w2, c2, p, n_rows, qs, accs, vs, keep_v):
 
 
 @nb.njit(cache=True, nogil=True)
-def _recursion_pair(coef, w2s, c2s, n0, p, n_rows, qs, accs, vs, keep_v):
-    """:func:`_recursion` of modes ``n0`` and ``n0 + 1`` in one loop, each with exactly its
-    operations: the two dependency chains are independent, so the processor overlaps them
-    (the chain's latency, not the arithmetic, bounds one mode; measured: the recursion of
-    the design check's passages a third faster).  ``coef``, ``w2s``, ``c2s``: every mode's
-    (:func:`_passage_modes`)."""
-    n1 = n0 + 1
-    a, b, c, d, e, f, g, h = coef[n0, 0], coef[n0, 1], coef[n0, 2], coef[n0, 3], coef[n0, 4], coef[n0, 5], \
-        coef[n0, 6], coef[n0, 7]
-    A, B, C, D, E, F, G, H = coef[n1, 0], coef[n1, 1], coef[n1, 2], coef[n1, 3], coef[n1, 4], coef[n1, 5], \
-        coef[n1, 6], coef[n1, 7]
-    w2, c2, W2, C2 = w2s[n0], c2s[n0], w2s[n1], c2s[n1]
-    pa, pb = p[n0], p[n1]
-    qa, qb, ya, yb, va, vb = qs[n0], qs[n1], accs[n0], accs[n1], vs[n0], vs[n1]
-    a2 = a * a + b * e
-    b2 = a * b + b * f
-    e2 = e * a + f * e
-    f2 = e * b + f * f
-    A2 = A * A + B * E
-    B2 = A * B + B * F
-    E2 = E * A + F * E
-    F2 = E * B + F * F
-    q = 0.0
-    qd = 0.0
-    Q = 0.0
-    Qd = 0.0
-    qa[0] = 0.0
-    ya[0] = pa[0]
-    qb[0] = 0.0
-    yb[0] = pb[0]
-    if keep_v:
-        va[0] = 0.0
-        vb[0] = 0.0
-    i = 1
-    while i + 1 < n_rows:
-        p0 = pa[i - 1]
-        p1 = pa[i]
-        p2 = pa[i + 1]
-        g0q = c * p0 + d * p1
-        g0v = g * p0 + h * p1
-        q1 = (a * q + b * qd) + g0q
-        v1 = (e * q + f * qd) + g0v
-        hq = (a * g0q + b * g0v) + (c * p1 + d * p2)
-        hv = (e * g0q + f * g0v) + (g * p1 + h * p2)
-        q2 = (a2 * q + b2 * qd) + hq
-        v2 = (e2 * q + f2 * qd) + hv
-        P0 = pb[i - 1]
-        P1 = pb[i]
-        P2 = pb[i + 1]
-        G0q = C * P0 + D * P1
-        G0v = G * P0 + H * P1
-        Q1 = (A * Q + B * Qd) + G0q
-        V1 = (E * Q + F * Qd) + G0v
-        Hq = (A * G0q + B * G0v) + (C * P1 + D * P2)
-        Hv = (E * G0q + F * G0v) + (G * P1 + H * P2)
-        Q2 = (A2 * Q + B2 * Qd) + Hq
-        V2 = (E2 * Q + F2 * Qd) + Hv
-        qa[i] = q1
-        ya[i] = p1 - c2 * v1 - w2 * q1
-        qa[i + 1] = q2
-        ya[i + 1] = p2 - c2 * v2 - w2 * q2
-        qb[i] = Q1
-        yb[i] = P1 - C2 * V1 - W2 * Q1
-        qb[i + 1] = Q2
-        yb[i + 1] = P2 - C2 * V2 - W2 * Q2
-        if keep_v:
-            va[i] = v1
-            va[i + 1] = v2
-            vb[i] = V1
-            vb[i + 1] = V2
-        q = q2
-        qd = v2
-        Q = Q2
-        Qd = V2
-        i += 2
-    if i < n_rows:
-        p0 = pa[i - 1]
-        p1 = pa[i]
-        q1 = (a * q + b * qd) + (c * p0 + d * p1)
-        v1 = (e * q + f * qd) + (g * p0 + h * p1)
-        qa[i] = q1
-        ya[i] = p1 - c2 * v1 - w2 * q1
-        P0 = pb[i - 1]
-        P1 = pb[i]
-        Q1 = (A * Q + B * Qd) + (C * P0 + D * P1)
-        V1 = (E * Q + F * Qd) + (G * P0 + H * P1)
-        qb[i] = Q1
-        yb[i] = P1 - C2 * V1 - W2 * Q1
-        if keep_v:
-            va[i] = v1
-            vb[i] = V1
-
-
-@nb.njit(cache=True, nogil=True)
 def _passage_modes(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos0, loads, v, n_rows, steps, xi,
                    p, qs, accs, vs, keep_v):
     """Steps 1 and 2 of :func:`modal_passages` for one passage (axles at ``pos0`` [m] at t = 0,
@@ -270,10 +176,7 @@ def _passage_modes(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos
     m = omega2.size
     p[:, :n_rows] = 0.0
     modal_forces(line_x, element_cubics, dt, pos0, loads, v, n_rows - 1, steps, xi, p)
-    for n in range(0, m - 1, 2):
-        _recursion_pair(coef, omega2, two_zeta_omega, n, p, n_rows, qs, accs, vs, keep_v)
-    if m % 2:
-        n = m - 1
+    for n in range(m):
         _recursion(coef[n, 0], coef[n, 1], coef[n, 2], coef[n, 3], coef[n, 4], coef[n, 5], coef[n, 6],
                    coef[n, 7], omega2[n], two_zeta_omega[n], p[n], n_rows, qs[n], accs[n], vs[n], keep_v)
 

@@ -25,10 +25,15 @@ __all__ = ["passage_maxima", "BOUND_SLACK"]
 BOUND_SLACK = 1.0 + 1e-10
 
 
-#: Rows of the work array observed together (:func:`_observe_block`): a block of a passage's
-#: modes, gathered contiguous, makes each output's sums SIMD over the rows; 64 rows of the
-#: widest batch (12 passages x 14 modes) stay in the level-1 cache from the filter's pass.
+#: Rows of the work array observed together by :func:`_backward_peaks`: a block of a
+#: passage's modes, gathered contiguous, makes each output's sums SIMD over the rows; 64 rows
+#: of the widest batch (12 passages x 14 modes) stay in the level-1 cache from the filter's
+#: pass.
 BLOCK = 64
+#: Steps observed together by the forward pass of :func:`passage_maxima` (the histories are
+#: contiguous there; longer blocks spread the loops' set-up: measured 6 % of the kernel
+#: against 64).
+FBLOCK = 512
 
 
 @nb.njit(cache=True, nogil=True)
@@ -61,10 +66,10 @@ def _reaches(y, cnt, t, ties):
 def _gather(x, r0, cnt, c0, m, buf):
     """``buf[n, r] = x[r0 + r, c0 + n]`` for r < ``cnt``, n < ``m``: a block of one passage's
     modes with the rows contiguous."""
-    for r in range(cnt):
-        xr = x[r0 + r]
-        for n in range(m):
-            buf[n, r] = xr[c0 + n]
+    for n in range(m):
+        bn = buf[n]
+        for r in range(cnt):
+            bn[r] = x[r0 + r, c0 + n]
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
@@ -268,8 +273,8 @@ def passage_maxima(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos
                 ext[i, j] = 0.0
     finite = True
     hfull = _columns(ht, 0, n_full)
-    yd = np.empty(BLOCK)
-    ya = np.empty(BLOCK)
+    yd = np.empty(FBLOCK)
+    ya = np.empty(FBLOCK)
     for b in range(nb_):
         n_rows = lengths[b]
         _passage_modes(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos0s[b], loads, speeds[b], n_rows,
@@ -282,8 +287,8 @@ def passage_maxima(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos
             bd = -1.0
             kd = 0
             br = -1.0
-            for i0 in range(0, n_rows, BLOCK):
-                cnt = min(BLOCK, n_rows - i0)
+            for i0 in range(0, n_rows, FBLOCK):
+                cnt = min(FBLOCK, n_rows - i0)
                 _sums(qs, i0, hfull[o], cnt, yd)
                 _sums(accs, i0, hfull[o], cnt, ya)
                 # the scans, in order, only where a value beats the best so far
