@@ -13,9 +13,60 @@ from ..post.filter_kernels import carve as _carve
 from ..post.filter_kernels import sections_row as _sections_row
 from ..post.filter_kernels import sosfilt_lanes as _sosfilt_lanes
 from ..post.filter_kernels import start_backward as _start_backward
-from ._kernels import _passage_modes, _passage_scratch
+from ._kernels import _passage_scratch, modal_forces
 
 __all__ = ["passage_maxima", "BOUND_SLACK"]
+
+
+@nb.njit(cache=True, nogil=True)  # the two-step split is the point
+def _recursion_ext(a, b, c, d, e, f, g, h, w2, c2, p, n_rows, qs, accs, ext, r0, col):
+    """:func:`railbridge.modal._kernels._recursion` (without velocities), its operations
+    exactly, with each acceleration also stored into the filter's work array ``ext`` at
+    ``[r0 + i, col]``: the recursion's dependency chain leaves time for the store, and the
+    copy row by row afterwards (the work array's lines fetched once more per passage) cost
+    5 % of :func:`passage_maxima` (measured on the design check's batches)."""
+    a2 = a * a + b * e
+    b2 = a * b + b * f
+    e2 = e * a + f * e
+    f2 = e * b + f * f
+    q = 0.0
+    qd = 0.0
+    qs[0] = 0.0
+    accs[0] = p[0]
+    ext[r0, col] = p[0]
+    i = 1
+    while i + 1 < n_rows:
+        p0 = p[i - 1]
+        p1 = p[i]
+        p2 = p[i + 1]
+        g0q = c * p0 + d * p1
+        g0v = g * p0 + h * p1
+        q1 = (a * q + b * qd) + g0q
+        v1 = (e * q + f * qd) + g0v
+        hq = (a * g0q + b * g0v) + (c * p1 + d * p2)
+        hv = (e * g0q + f * g0v) + (g * p1 + h * p2)
+        q2 = (a2 * q + b2 * qd) + hq
+        v2 = (e2 * q + f2 * qd) + hv
+        qs[i] = q1
+        y1 = p1 - c2 * v1 - w2 * q1
+        accs[i] = y1
+        ext[r0 + i, col] = y1
+        qs[i + 1] = q2
+        y2 = p2 - c2 * v2 - w2 * q2
+        accs[i + 1] = y2
+        ext[r0 + i + 1, col] = y2
+        q = q2
+        qd = v2
+        i += 2
+    if i < n_rows:
+        p0 = p[i - 1]
+        p1 = p[i]
+        q1 = (a * q + b * qd) + (c * p0 + d * p1)
+        v1 = (e * q + f * qd) + (g * p0 + h * p1)
+        qs[i] = q1
+        y1 = p1 - c2 * v1 - w2 * q1
+        accs[i] = y1
+        ext[r0 + i, col] = y1
 
 
 #: Slack of the bound that lets :func:`_backward_peaks` skip a step: the bound and the outputs
@@ -249,8 +300,10 @@ def passage_maxima(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos
     (``qdd_out`` through :func:`sosfiltfilt_flat`) and observed (:func:`observe_rows`) as
     ``solver._lanes`` does -- the same operations in the same order -- so the maxima are
     those of its histories bit for bit.  What is saved is the histories: the displacement and
-    raw acceleration are formed per step and compared, the modal accelerations go straight
-    into the filter's work array, and its backward pass observes each row as it finishes.
+    raw acceleration are formed a block of steps at a time and compared, the recursion
+    stores the modal accelerations straight into the filter's work array
+    (:func:`_recursion_ext`), and its backward pass observes each block of rows as it
+    finishes (:func:`_backward_peaks`).
     ``work``: flat float64 scratch reused between calls (see :func:`_carve`).
     """
     m = omega2.size
@@ -277,8 +330,12 @@ def passage_maxima(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos
     ya = np.empty(FBLOCK)
     for b in range(nb_):
         n_rows = lengths[b]
-        _passage_modes(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos0s[b], loads, speeds[b], n_rows,
-                       steps, xi, p, qs, accs, vs, False)
+        # _passage_modes with the recursion that also fills the work array
+        p[:, :n_rows] = 0.0
+        modal_forces(line_x, element_cubics, dt, pos0s[b], loads, speeds[b], n_rows - 1, steps, xi, p)
+        for n in range(m):
+            _recursion_ext(coef[n, 0], coef[n, 1], coef[n, 2], coef[n, 3], coef[n, 4], coef[n, 5], coef[n, 6],
+                           coef[n, 7], omega2[n], two_zeta_omega[n], p[n], n_rows, qs[n], accs[n], ext, padlen, b * m + n)
         # a non-finite value, once in the recursion's state, stays there (finite coefficients):
         # the last step tells for the whole history
         for n in range(m):
@@ -304,16 +361,12 @@ def passage_maxima(line_x, element_cubics, coef, omega2, two_zeta_omega, dt, pos
             peaks[b, o, 0] = bd
             peaks[b, o, 2] = br
             at[b, o, 0] = kd
-        # the odd extension of sosfiltfilt_lanes, columns b m .. b m + m - 1, row by row (the
-        # passage's columns share cache lines; a column at a time would touch each row's
-        # line once per mode)
+        # the odd extension's pads of sosfiltfilt_lanes, columns b m .. b m + m - 1 (the record
+        # between them the recursion stored)
         c0 = b * m
         for i in range(padlen):
             for n in range(m):
                 ext[i, c0 + n] = 2.0 * accs[n, 0] - accs[n, padlen - i]
-        for i in range(n_rows):
-            for n in range(m):
-                ext[padlen + i, c0 + n] = accs[n, i]
         for i in range(padlen):
             for n in range(m):
                 ext[n_rows + padlen + i, c0 + n] = 2.0 * accs[n, n_rows - 1] - accs[n, n_rows - 2 - i]
