@@ -85,6 +85,13 @@ BLOCK = 64
 #: contiguous there; longer blocks spread the loops' set-up: measured 6 % of the kernel
 #: against 64).
 FBLOCK = 512
+#: Consecutive outputs of the deck grid bounded together (:func:`_grid_groups`).
+GROUP = 4
+#: The rounding allowance of a group's bound (:func:`_grid_block`), relative to the row's
+#: bound A: the computed |y_o| exceeds the exact by at most n_modes x 1.1e-16 A, the computed
+#: centre and spread terms fall short of theirs by at most 3 n_modes x 1.1e-16 A (both at
+#: most 2 A), so 1e-10 covers a thousand modes, as :data:`BOUND_SLACK`.
+GROUP_SLACK = 1e-10
 
 
 @nb.njit(cache=True, nogil=True)
@@ -154,17 +161,47 @@ def _abs_sums(buf, h, cnt, y):
 
 
 @nb.njit(cache=True, nogil=True)
-def _grid_block(x, i0, j0, cnt, c0, hmax, hgrid, n_full, buf, sel, y, top):
-    """The deck grid's outputs (``hgrid``: their columns of ht as rows) at the rows ``i0`` ..
-    ``i0 + cnt - 1`` of ``x`` (the steps j0 ..) of one passage (modes in columns ``c0`` ..)
-    into ``top`` (value, output, step): the largest |y_o|, then the smallest o, then the
-    smallest step, as the exhaustive search over every o and step would choose.
+def _grid_groups(hgrid, hmax):
+    """Of the deck grid's outputs (``hgrid``: (n_grid, n_modes), their columns of ht) in
+    groups of :data:`GROUP` consecutive ones, per group and mode the centre ``hc`` = (max +
+    min) / 2 of the outputs' coefficients and their largest distance ``hd`` from it: then
+    |y_o| <= |sum_n hc_n x_n| + sum_n hd_n |x_n| for every o of the group, close when the
+    outputs (neighbouring points of the deck) see the modes alike."""
+    n_grid, m = hgrid.shape
+    n_groups = (n_grid + GROUP - 1) // GROUP
+    hc = np.empty((n_groups, m))
+    hd = np.zeros((n_groups, m))
+    for g in range(n_groups):
+        o1 = min(n_grid, (g + 1) * GROUP)
+        for n in range(m):
+            lo = hgrid[g * GROUP, n]
+            hi = lo
+            for o in range(g * GROUP, o1):
+                lo = min(lo, hgrid[o, n])
+                hi = max(hi, hgrid[o, n])
+            c = 0.5 * (hi + lo)
+            hc[g, n] = c
+            for o in range(g * GROUP, o1):
+                hd[g, n] = max(hd[g, n], abs(hgrid[o, n] - c))
+    return hc, hd
 
-    A row whose bound sum_n ``hmax[n]`` |x_n| (with :data:`BOUND_SLACK`) stays below the
+
+@nb.njit(cache=True, nogil=True)
+def _grid_block(x, i0, j0, cnt, c0, hmax, hgrid, hc, hd, n_full, buf, sel, s, top):
+    """The deck grid's outputs (``hgrid``: their columns of ht as rows; ``hc``, ``hd``:
+    :func:`_grid_groups`) at the rows ``i0`` .. ``i0 + cnt - 1`` of ``x`` (the steps j0 ..)
+    of one passage (modes in columns ``c0`` ..) into ``top`` (value, output, step): the
+    largest |y_o|, then the smallest o, then the smallest step, as the exhaustive search over
+    every o and step would choose.
+
+    A row whose bound A = sum_n ``hmax[n]`` |x_n| (with :data:`BOUND_SLACK`) stays below the
     best so far cannot hold it nor a tie and is left out; the others are gathered (``buf``,
-    ``sel`` their steps) and each output summed over them at once (:func:`_sums`), its
-    values scanned only where one reaches the best."""
+    ``sel`` their steps).  A group of outputs is then skipped where its bound |sum_n hc_n
+    x_n| + sum_n hd_n |x_n| + :data:`GROUP_SLACK` A stays below the best at every gathered
+    row; otherwise each of its outputs is summed over them at once (:func:`_sums`) and its
+    values scanned where one reaches the best.  ``s``: scratch (4, :data:`BLOCK`)."""
     m = hmax.size
+    y, ab, s1, s2 = s[0], s[1], s[2], s[3]
     _gather(x, i0, cnt, c0, m, buf)
     _abs_sums(buf, hmax, cnt, y)
     t = top[0]
@@ -173,20 +210,31 @@ def _grid_block(x, i0, j0, cnt, c0, hmax, hgrid, n_full, buf, sel, y, top):
         if y[r] * BOUND_SLACK >= t:
             for n in range(m):
                 buf[n, k] = buf[n, r]
+            ab[k] = y[r]
             sel[k] = j0 + r
             k += 1
-    for g in range(hgrid.shape[0]):
-        o = n_full + g
-        _sums(buf, 0, hgrid[g], k, y)
-        if not _reaches(y, k, top[0], True):
-            continue
+    n_grid = hgrid.shape[0]
+    for g in range(hc.shape[0]):
+        _sums(buf, 0, hc[g], k, s1)
+        _abs_sums(buf, hd[g], k, s2)
+        t = top[0]
+        hit = False
         for r in range(k):
-            v = abs(y[r])
-            j = sel[r]
-            if v > top[0] or (v == top[0] and (o < top[1] or (o == top[1] and j < top[2]))):
-                top[0] = v
-                top[1] = o
-                top[2] = j
+            hit |= (abs(s1[r]) + s2[r]) + GROUP_SLACK * ab[r] >= t
+        if not hit:
+            continue
+        for og in range(g * GROUP, min(n_grid, (g + 1) * GROUP)):
+            o = n_full + og
+            _sums(buf, 0, hgrid[og], k, y)
+            if not _reaches(y, k, top[0], True):
+                continue
+            for r in range(k):
+                v = abs(y[r])
+                j = sel[r]
+                if v > top[0] or (v == top[0] and (o < top[1] or (o == top[1] and j < top[2]))):
+                    top[0] = v
+                    top[1] = o
+                    top[2] = j
 
 
 @nb.njit(cache=True, nogil=True)
@@ -222,7 +270,9 @@ def _backward_peaks(sos, zi, x, ext_len, padlen, n_rows, m, ht, n_full, hmax, be
     y = np.empty(max(BLOCK, n_obs))
     hfull = _columns(ht, 0, n_full)
     hgrid = _columns(ht, n_full, n_obs)
+    hc, hd = _grid_groups(hgrid, hmax)
     sel = np.empty(BLOCK, dtype=np.int64)
+    sc = np.empty((4, BLOCK))
     n_blocks = (n_rows.max() + BLOCK - 1) // BLOCK
     bmax = np.full((nb_, n_blocks), -1.0)  # per passage and block: the largest row bound
     for b in range(nb_):
@@ -276,8 +326,8 @@ def _backward_peaks(sos, zi, x, ext_len, padlen, n_rows, m, ht, n_full, hmax, be
                 if bmax[b, kb] * BOUND_SLACK < top[b, 0]:
                     break
                 j0 = kb * BLOCK
-                _grid_block(x, padlen + j0, j0, min(BLOCK, n_rows[b] - j0), c0, hmax, hgrid, n_full, buf, sel, y,
-                            top[b])
+                _grid_block(x, padlen + j0, j0, min(BLOCK, n_rows[b] - j0), c0, hmax, hgrid, hc, hd, n_full, buf,
+                            sel, sc, top[b])
 
 
 @nb.njit(cache=True, nogil=True)
