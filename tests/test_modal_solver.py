@@ -585,3 +585,30 @@ def test_check_prints_the_solver(tmp_path):
     rc, stdout, err = call("check", p, "--out", tmp_path / "out")
     assert "  solver: modal (exact modal recursion of 5 deck modes" in stdout, stdout + err
     assert json.loads((tmp_path / "out" / "check.json").read_text())["solver"].startswith("modal")
+
+
+@pytest.mark.parametrize("n_full", [0, 2])
+def test_passage_maxima_ties_of_the_grid(viaduct, n_full):
+    # the deck grid's outputs twice over (the second copy reversed): every value of the grid
+    # is reached at two outputs, so the kernel's pruning (a bound per block of steps and per
+    # group of outputs) and its tie rule must still give the histories' choice -- the largest
+    # value, then the first output, then the first step -- bit for bit
+    case = with_deck_grid(with_analysis(viaduct, solver="modal", free_vibration=0.3))
+    speeds = (150.0, 220.0, 300.0)
+    p = prepare(case)
+    obs = p.observation
+    nf = n_full
+    grid = np.arange(nf, obs.n_obs)
+    rows = np.concatenate([np.arange(nf), grid, grid[::-1]])
+    twice = type(obs)(obs.idx[rows], obs.weights[rows])
+    hists, _ = integrate_passages(p.modal, twice, _modal_passages(case, speeds), p.structure.cutoff_hz)
+    got = passage_maxima(p.modal, twice, _modal_passages(case, speeds), p.structure.cutoff_hz, nf)
+    for h, m in zip(hists, got):
+        a = np.abs(h.acceleration_filtered)
+        np.testing.assert_array_equal(m.max_acceleration, a[:, :nf].max(axis=0))
+        np.testing.assert_array_equal(m.step_max_acceleration, a[:, :nf].argmax(axis=0))
+        g = a[:, nf:]
+        node = int(g.max(axis=0).argmax())
+        assert m.grid_max_acceleration == g.max()
+        assert (m.grid_output, m.grid_step) == (nf + node, int(g[:, node].argmax()))
+        assert node < len(grid)  # of the two equal outputs, the first
