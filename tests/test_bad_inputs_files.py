@@ -288,6 +288,48 @@ def test_interrupted_processes_end_at_once():
         signal.signal(signal.SIGALRM, old)
 
 
+
+def _large_result(_):
+    import numpy as np
+
+    return np.ones(8_000_000)  # 64 MB: a result is in the pipe most of the time
+
+
+@pytest.mark.slow
+def test_interrupted_maps_of_large_results_close_at_once(monkeypatch):
+    """Ctrl-C while workers send large results, ten times at different moments: close()
+    ends each pool within seconds, kills its workers and leaves no traceback in a thread.
+    Before, a worker killed in the middle of sending left the pool's manager thread waiting
+    for the rest of the message for ever (1 in 4 of these interruptions hung close()), and a
+    future cancelled by the map made that thread fail with InvalidStateError."""
+    import threading
+
+    errors = []
+    monkeypatch.setattr(threading, "excepthook", lambda a: errors.append(a.exc_value))
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    old = signal.signal(signal.SIGALRM, interrupt)
+    try:
+        for trial in range(10):
+            ex = executors.ProcessExecutor(2)
+            signal.setitimer(signal.ITIMER_REAL, 0.8 + 0.13 * trial)
+            with pytest.raises(KeyboardInterrupt):
+                for _ in ex.map_unordered(_large_result, [(i,) for i in range(200)]):
+                    pass
+            procs = list(ex._pool._processes.values())
+            closing = threading.Thread(target=ex.close, daemon=True)  # a hang fails the test
+            closing.start()
+            closing.join(20.0)
+            assert not closing.is_alive(), f"close() hung after interruption {trial}"
+            assert procs and not any(p.is_alive() for p in procs)
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+    time.sleep(0.5)  # a manager thread's failure would be reported by now
+    assert errors == []
+
 @pytest.mark.slow
 def test_double_ctrl_c_on_a_parallel_sweep(tmp_path):
     """Two Ctrl-C (SIGINT to the process group, as a terminal sends it) while two worker

@@ -123,8 +123,10 @@ class ProcessExecutor(SerialExecutor):
                 exc = f.exception()
                 yield futures[f], exc if exc is not None else f.result()
         except BaseException:  # Ctrl-C, an error of the caller, or the caller stopped early
-            for f in futures:
-                f.cancel()
+            # no future is cancelled here: close() ends the pool, which cancels the pieces not
+            # started itself (a future cancelled here but still held by the pool made its
+            # manager thread fail with a traceback when the pool broke: CPython 3.11 sets
+            # BrokenProcessPool on every pending future)
             self._abandoned = True
             raise
 
@@ -135,12 +137,23 @@ class ProcessExecutor(SerialExecutor):
         held until the workers are gone, then raised."""
         with _sigint_held():
             if self._abandoned:
+                # A worker killed while it sends a result leaves part of a message in the
+                # result pipe, and the pool's manager thread would wait in recv() for the rest
+                # for ever (shutdown joins that thread: 1 in 4 interrupted maps of large results
+                # hung, measured on CPython 3.11).  The workers' write ends close as they die;
+                # with this process's own, unused one closed too the reader gets end-of-file and
+                # the pool ends as broken.  (Private attributes of concurrent.futures, read
+                # before anything shuts the pool down, which drops them.)
+                results = getattr(self._pool, "_result_queue", None)
                 terminate = getattr(self._pool, "terminate_workers", None)  # Python >= 3.14
                 if terminate is not None:
                     terminate()
-                else:  # the pool's processes (a private attribute of concurrent.futures before 3.14)
+                else:
                     for p in list((getattr(self._pool, "_processes", None) or {}).values()):
                         p.terminate()
+                writer = getattr(results, "_writer", None)
+                if writer is not None:
+                    writer.close()
             self._pool.shutdown(wait=True, cancel_futures=True)
 
 
